@@ -22,7 +22,7 @@ import numpy as np
 import pinocchio as pin
 
 import fracpin as fp
-from fracpin import paper
+from fracpin.studies import paper
 
 DT = 2e-4
 REPEATS = 5

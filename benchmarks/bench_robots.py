@@ -24,8 +24,8 @@ import warnings
 import numpy as np
 
 import fracpin as fp
-from fracpin.chain import chain_robot
 from fracpin.cli.robots import loadable_robots
+from fracpin.robots.chain import chain_robot
 
 # Same timing method, floor and update loop as bench_control.py (run from this folder).
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))

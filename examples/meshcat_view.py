@@ -14,7 +14,7 @@ import os
 from pathlib import Path
 
 import fracpin as fp
-from fracpin import paper
+from fracpin.studies import paper
 
 duration = float(os.environ.get("FRACPIN_EXAMPLE_DURATION", "3"))
 out = Path(os.environ.get("FRACPIN_EXAMPLE_OUT", "example_output"))

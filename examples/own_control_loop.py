@@ -18,7 +18,7 @@ import time
 import numpy as np
 
 import fracpin as fp
-from fracpin import paper
+from fracpin.studies import paper
 
 DT = 1e-3  # 1 kHz control
 TAU_MAX = 250.0  # motor limit [N m] (this motion needs about 175)

@@ -10,8 +10,8 @@ Run:  python examples/paper_case_study.py      (FRACPIN_EXAMPLE_DURATION=2 for a
 import os
 
 import fracpin as fp
-from fracpin import paper
-from fracpin.plots import plot_parameters, save_figure
+from fracpin.studies import paper
+from fracpin.viz.figures import plot_parameters, save_figure
 
 duration = float(os.environ.get("FRACPIN_EXAMPLE_DURATION", "10"))
 out = os.environ.get("FRACPIN_EXAMPLE_OUT", "example_output")

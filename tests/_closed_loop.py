@@ -91,7 +91,8 @@ def run_closed_loop(
 
 
 def paper_trajectory() -> Any:
-    """The desired motion of the paper's case study, eq. (29), from fracpin.paper's constants."""
-    from fracpin import paper, trajectories
+    """The desired motion of the paper's case study, eq. (29), from the paper's constants."""
+    from fracpin import trajectories
+    from fracpin.studies import paper
 
     return trajectories.Cosine(paper.TRAJECTORY_AMPLITUDE, paper.TRAJECTORY_FREQUENCY)

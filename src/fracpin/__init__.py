@@ -11,15 +11,76 @@ Example:
     >>> robot = fp.load_robot("planar_2link")
     >>> reg = fp.Regressor(robot)
 
-Submodules are imported on first use, so ``import fracpin`` stays fast.
+Submodules are imported on first use, so ``import fracpin`` stays fast; the
+names are typed for mypy and IDEs through the ``TYPE_CHECKING`` imports below.
+Where things are: see the "Where things are" section of the README (one
+subpackage a layer: ``robots``, ``regressors``, ``fractional``,
+``trajectories``, ``controllers``, ``simulation``, ``identification``,
+``studies``, ``viz``, ``cli``).
 """
 
 from __future__ import annotations
 
 import importlib
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-__version__ = "0.1.0"
+from .version import __version__
+
+if TYPE_CHECKING:  # what mypy and IDEs see; at run time __getattr__ imports on first use
+    from . import (
+        cli,
+        controllers,
+        errors,
+        fractional,
+        identification,
+        regressors,
+        robots,
+        simulation,
+        studies,
+        trajectories,
+        types,
+        viz,
+    )
+    from .controllers import (
+        CompositeAdaptiveController,
+        ComputedTorqueController,
+        SlotineLiController,
+    )
+    from .errors import (
+        DimensionError,
+        ExcitationWarning,
+        FilterDesignError,
+        FracpinError,
+        FracpinWarning,
+        NonFiniteError,
+        ParameterError,
+        ResultFileError,
+        SimulationDiverged,
+        TrajectoryError,
+        UnknownRobotError,
+        UnsupportedRobotError,
+        URDFError,
+        ViewerError,
+    )
+    from .fractional import FilterBank, FractionalLowPass
+    from .identification import excitation
+    from .identification.excitation import optimize_excitation
+    from .identification.physical import physical_parameters
+    from .regressors.filtered import FilteredRegressor
+    from .regressors.parametrization import (
+        BaseParameters,
+        LinearParametrization,
+        Parametrization,
+        StandardParameters,
+    )
+    from .regressors.regressor import Regressor
+    from .robots.catalog import available_robots, load_robot
+    from .robots.chain import chain_robot
+    from .robots.robot import Robot
+    from .simulation.result import SimulationResult
+    from .simulation.simulator import simulate
+    from .studies import paper
+    from .viz import figures as plots
 
 # Public name -> module that defines it (relative to this package).
 _EXPORTS: dict[str, str] = {
@@ -39,42 +100,99 @@ _EXPORTS: dict[str, str] = {
     "FracpinWarning": "errors",
     "ExcitationWarning": "errors",
     # robots
-    "Robot": "robot",
-    "load_robot": "catalog",
-    "available_robots": "catalog",
-    "chain_robot": "chain",
+    "Robot": "robots.robot",
+    "load_robot": "robots.catalog",
+    "available_robots": "robots.catalog",
+    "chain_robot": "robots.chain",
     # regressors and parametrizations
-    "Regressor": "regressor",
-    "Parametrization": "parametrization",
-    "StandardParameters": "parametrization",
-    "BaseParameters": "parametrization",
-    "LinearParametrization": "parametrization",
-    "physical_parameters": "identification",
+    "Regressor": "regressors.regressor",
+    "Parametrization": "regressors.parametrization",
+    "StandardParameters": "regressors.parametrization",
+    "BaseParameters": "regressors.parametrization",
+    "LinearParametrization": "regressors.parametrization",
+    "physical_parameters": "identification.physical",
     # fractional filters
     "FractionalLowPass": "fractional",
     "FilterBank": "fractional",
-    "FilteredRegressor": "filtered_regressor",
+    "FilteredRegressor": "regressors.filtered",
     # control and simulation
     "ComputedTorqueController": "controllers",
     "SlotineLiController": "controllers",
     "CompositeAdaptiveController": "controllers",
-    "simulate": "simulator",
-    "SimulationResult": "result",
-    "optimize_excitation": "excitation",
+    "simulate": "simulation.simulator",
+    "SimulationResult": "simulation.result",
+    "optimize_excitation": "identification.excitation",
 }
 
-_SUBMODULES = {
-    "errors",
-    "fractional",
-    "trajectories",
-    "paper",
-    "viz",
-    "plots",
+_SUBMODULES: dict[str, str] = {
+    "errors": "errors",
+    "types": "types",
+    "robots": "robots",
+    "regressors": "regressors",
+    "fractional": "fractional",
+    "trajectories": "trajectories",
+    "controllers": "controllers",
+    "simulation": "simulation",
+    "identification": "identification",
+    "studies": "studies",
+    "viz": "viz",
+    "cli": "cli",
+    "paper": "studies.paper",
+    "plots": "viz.figures",
+    "excitation": "identification.excitation",
+}
+
+__all__ = [
+    "BaseParameters",
+    "CompositeAdaptiveController",
+    "ComputedTorqueController",
+    "DimensionError",
+    "ExcitationWarning",
+    "FilterBank",
+    "FilterDesignError",
+    "FilteredRegressor",
+    "FracpinError",
+    "FracpinWarning",
+    "FractionalLowPass",
+    "LinearParametrization",
+    "NonFiniteError",
+    "ParameterError",
+    "Parametrization",
+    "Regressor",
+    "ResultFileError",
+    "Robot",
+    "SimulationDiverged",
+    "SimulationResult",
+    "SlotineLiController",
+    "StandardParameters",
+    "TrajectoryError",
+    "URDFError",
+    "UnknownRobotError",
+    "UnsupportedRobotError",
+    "ViewerError",
+    "__version__",
+    "available_robots",
+    "chain_robot",
+    "cli",
     "controllers",
+    "errors",
     "excitation",
-}
-
-__all__ = sorted([*_EXPORTS, *_SUBMODULES, "__version__"])
+    "fractional",
+    "identification",
+    "load_robot",
+    "optimize_excitation",
+    "paper",
+    "physical_parameters",
+    "plots",
+    "regressors",
+    "robots",
+    "simulate",
+    "simulation",
+    "studies",
+    "trajectories",
+    "types",
+    "viz",
+]
 
 
 def __getattr__(name: str) -> Any:
@@ -84,7 +202,7 @@ def __getattr__(name: str) -> Any:
         globals()[name] = value
         return value
     if name in _SUBMODULES:
-        module = importlib.import_module(f".{name}", __name__)
+        module = importlib.import_module(f".{_SUBMODULES[name]}", __name__)
         globals()[name] = module
         return module
     raise AttributeError(f"module 'fracpin' has no attribute {name!r}")

@@ -91,7 +91,7 @@ class SimulationDiverged(FracpinError, RuntimeError):
     """A closed-loop run whose state became non-finite or ran away.
 
     Attributes: ``time`` [s], ``state_norm``, ``hint``, ``result`` (the partial
-    :class:`~fracpin.result.SimulationResult` up to the last good step, or None).
+    :class:`~fracpin.simulation.result.SimulationResult` up to the last good step, or None).
     """
 
 

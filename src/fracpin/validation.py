@@ -12,11 +12,10 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from .errors import DimensionError, NonFiniteError, ParameterError
-
-FloatArray = NDArray[np.float64]
+from .types import FloatArray
 
 
 def as_float(value: ArrayLike, name: str) -> FloatArray:
@@ -158,6 +157,63 @@ def check_order(alpha: Any, name: str = "alpha") -> float:
             f"{name} must lie in (0, 1], got {alpha!r}", name=name, value=alpha, expected="(0, 1]"
         )
     return number
+
+
+def as_orders(alphas: float | Sequence[float] | ArrayLike, name: str = "alphas") -> list[float]:
+    """Return one order or a sequence of orders as a non-empty list of floats in (0, 1].
+
+    Raises:
+        ParameterError: Empty, or an order outside (0, 1].
+    """
+    values = np.atleast_1d(np.asarray(alphas, dtype=object))
+    if values.ndim != 1 or values.size == 0:
+        raise ParameterError(
+            f"{name} must be an order or a non-empty list of orders in (0, 1], got {alphas!r}",
+            name=name,
+            value=alphas,
+            expected="orders in (0, 1]",
+        )
+    return [check_order(a, name) for a in values]
+
+
+def finite_scalar(value: Any, name: str) -> float:
+    """Return ``value`` as a finite float, or raise a FracpinError naming it.
+
+    Raises:
+        ParameterError: Not a number.
+        NonFiniteError: NaN or infinite.
+    """
+    try:
+        number = float(value)
+    except (TypeError, ValueError) as exc:
+        raise ParameterError(
+            f"{name} must be a number, got {value!r}",
+            name=name,
+            value=value,
+            expected="finite number",
+        ) from exc
+    if not np.isfinite(number):
+        raise NonFiniteError(f"{name} must be finite, got {value!r}", name=name, index=())
+    return number
+
+
+def require_attributes(value: Any, name: str, attributes: Sequence[str]) -> None:
+    """Raise :class:`ParameterError` unless ``value`` has every attribute of its protocol.
+
+    Args:
+        value: The object given (a robot, plant, controller...).
+        name: Its argument name, for the message.
+        attributes: What its protocol needs (e.g. ``("update",)``).
+    """
+    missing = [a for a in attributes if not hasattr(value, a)]
+    if missing:
+        raise ParameterError(
+            f"{name} must provide {', '.join(attributes)}; {type(value).__name__} lacks"
+            f" {', '.join(missing)}",
+            name=name,
+            value=value,
+            expected=", ".join(attributes),
+        )
 
 
 def as_rng(rng: Any, name: str = "rng") -> np.random.Generator:

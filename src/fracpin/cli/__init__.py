@@ -24,6 +24,7 @@ import traceback
 from collections.abc import Sequence
 
 from ..errors import FracpinError
+from ..version import __version__
 
 #: Sub-command name -> module (relative to this package).
 COMMANDS: dict[str, str] = {
@@ -53,7 +54,6 @@ def build_parser() -> argparse.ArgumentParser:
         description="Fractional-order composite adaptive control of robot manipulators.",
         epilog="Run 'fracpin COMMAND --help' for the options and examples of a command.",
     )
-    from .. import __version__
 
     parser.add_argument("--version", action="version", version=f"fracpin {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")

@@ -7,6 +7,11 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from ..errors import ParameterError
+from ..studies.case_study import run_case_study
+from ..validation import positive_scalar
+from ..viz.case_figures import write_case_figures
+
 EXAMPLES = """\
 examples:
   fracpin reproduce --out results                 # the paper's case: 10 runs of 10 s at dt = 2e-4 s
@@ -63,10 +68,6 @@ def add_parser(subparsers: Any, parent: argparse.ArgumentParser) -> argparse.Arg
 
 def run(args: argparse.Namespace) -> int:
     """Run the study, write the outputs, list them; 130 if interrupted (outputs still written)."""
-    from ..case_study import run_case_study
-    from ..errors import ParameterError
-    from ..validation import positive_scalar
-
     positive_scalar(args.duration, "--duration")
     positive_scalar(args.dt, "--dt")
     if args.processes is not None and args.processes < 1:
@@ -103,7 +104,9 @@ def run(args: argparse.Namespace) -> int:
             "fracpin reproduce: interrupted; writing what was done (marked incomplete)...",
             file=sys.stderr,
         )
-    written = study.write(out, save_runs=not args.no_runs, figures=not args.no_figures)
+    written = study.write(
+        out, save_runs=not args.no_runs, figures=None if args.no_figures else write_case_figures
+    )
     say("")
     say(study.summary_markdown())
     say(f"wall time {study.wall_time:.1f} s; wrote {len(written)} files into {out}:")

@@ -10,7 +10,9 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 from ..errors import FracpinError
-from ..result import atomic_write
+from ..files import write_text
+from ..regressors.parametrization import BaseParameters
+from ..robots.catalog import available_robots, load_robot
 
 EXAMPLES = """examples:
   fracpin robots                      # table of every loadable robot
@@ -44,9 +46,6 @@ class RobotInfo:
 
 def describe(name: str) -> RobotInfo:
     """Load robot ``name`` and count its joints and base parameters."""
-    from ..catalog import load_robot
-    from ..parametrization import BaseParameters
-
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -68,8 +67,6 @@ def describe(name: str) -> RobotInfo:
 
 def loadable_robots(include_failures: bool = False) -> list[RobotInfo]:
     """Describe every name of ``available_robots()`` (only the loadable ones by default)."""
-    from ..catalog import available_robots
-
     rows = [describe(name) for name in available_robots()]
     return rows if include_failures else [r for r in rows if not r.error]
 
@@ -111,8 +108,7 @@ def run(args: argparse.Namespace) -> int:
         path = pathlib.Path(args.json)
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
-            data = (json.dumps([asdict(r) for r in rows], indent=2) + "\n").encode()
-            atomic_write(path, lambda handle: handle.write(data))  # never a partial file
+            write_text(path, json.dumps([asdict(r) for r in rows], indent=2))  # never partial
         except OSError as exc:
             raise FracpinError(f"cannot write {path}: {exc.strerror}", path=str(path)) from exc
         if not args.quiet:

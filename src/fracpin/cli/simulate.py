@@ -6,11 +6,11 @@ inertia scaled by seeded factors in ``[1 - e, 1 + e]`` (``--model-error e``,
 physically consistent; see :func:`fracpin.identification.perturbed_robot`),
 and it adapts the base parameters. The desired motion is, by default, a
 Fourier excitation optimised for the robot's base regressor within its URDF
-limits (:func:`fracpin.excitation.optimize_excitation`).
+limits (:func:`fracpin.identification.excitation.optimize_excitation`).
 
 The set-up and scoring of the run (:func:`prepare`, :func:`summarize`,
 :func:`held_out_torque_error`, :func:`damping_gain`, :class:`Setup`) live in
-:mod:`fracpin.experiment` and are re-exported here.
+:mod:`fracpin.studies.experiment` and are re-exported here.
 """
 
 from __future__ import annotations
@@ -21,17 +21,18 @@ import pathlib
 import sys
 import time
 import warnings
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from ..errors import FracpinError, FracpinWarning, ParameterError, UnknownRobotError
-from ..experiment import Setup, damping_gain, held_out_torque_error, prepare, summarize
-from ..result import atomic_write
+from ..files import write_text
+from ..robots.catalog import load_robot
+from ..robots.robot import Robot
+from ..simulation.simulator import simulate
+from ..studies.experiment import Setup, damping_gain, held_out_torque_error, prepare, summarize
 from ..validation import positive_scalar
-
-if TYPE_CHECKING:
-    from ..robot import Robot
+from ..viz import figures as plots
 
 __all__ = [
     "EXAMPLES",
@@ -60,9 +61,6 @@ def resolve_robot(spec: str) -> Robot:
     Raises:
         UnknownRobotError: Neither a known name nor an existing file.
     """
-    from ..catalog import load_robot
-    from ..robot import Robot
-
     path = pathlib.Path(spec).expanduser()
     if path.is_file():
         return Robot.from_urdf(path)
@@ -91,7 +89,6 @@ def write_figures(result: Any, theta_true: np.ndarray, out: pathlib.Path) -> lis
     import matplotlib
 
     matplotlib.use("Agg")
-    from .. import plots
 
     figures = {
         "parameter_error": _parameter_error_figure(result, theta_true),
@@ -165,8 +162,6 @@ def add_parser(subparsers: Any, parent: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the simulation; returns the exit code."""
-    from ..simulator import simulate
-
     duration = positive_scalar(args.duration, "duration")
     plant = resolve_robot(args.robot)
     out = pathlib.Path(args.out)
@@ -216,8 +211,7 @@ def run(args: argparse.Namespace) -> int:
         result.save(written[0])
         if not args.no_figures:
             written += write_figures(result, setup.theta_true, out)
-        data = (json.dumps(summary, indent=2) + "\n").encode()
-        atomic_write(out / "summary.json", lambda handle: handle.write(data))
+        write_text(out / "summary.json", json.dumps(summary, indent=2))
         written.append(out / "summary.json")
     except OSError as exc:
         raise FracpinError(f"cannot write into {out}: {exc.strerror}", path=str(out)) from exc

@@ -16,6 +16,10 @@ import time
 import warnings
 from typing import Any
 
+from ..simulation.result import SimulationResult
+from ..viz import MeshcatViewer
+from .simulate import resolve_robot
+
 EXAMPLES = """examples:
   fracpin view --robot panda                                 # the robot in the browser
   fracpin view --robot ur5 --result runs/ur5/result.npz      # replay a run, q_d as a ghost
@@ -65,10 +69,6 @@ def _serve_until_interrupted(viewer: Any, say: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``fracpin view``; return the exit code."""
-    from ..result import SimulationResult
-    from ..viz import MeshcatViewer
-    from .simulate import resolve_robot
-
     say = (lambda *a: None) if args.quiet else print
     offline = _no_browser(args)
     with warnings.catch_warnings(record=True) as caught:

@@ -1,18 +1,18 @@
 """Controllers: computed torque, Slotine–Li adaptive, composite fractional adaptive.
 
-All follow the :class:`~fracpin.controllers.protocol.Controller` protocol:
+All follow the :class:`~fracpin.types.Controller` protocol:
 ``reset()``, ``update(t, q, v, q_d, v_d, a_d) -> tau``, ``theta``,
 ``diagnostics``. None of them takes a joint acceleration.
 """
 
 from __future__ import annotations
 
-from .adaptive_base import AdaptiveControllerBase, resolve_parametrization
+from ..types import Controller, Diagnostics
+from .adaptive_base import AdaptiveControllerBase
 from .composite import CompositeAdaptiveController
 from .computed_torque import ComputedTorqueController
 from .gain import AdaptationGain
 from .order_selection import OrderSelector
-from .protocol import Controller, Diagnostics
 from .slotine_li import SlotineLiController
 from .tracking import SlidingSurface, TrackingState
 
@@ -27,5 +27,4 @@ __all__ = [
     "SlidingSurface",
     "SlotineLiController",
     "TrackingState",
-    "resolve_parametrization",
 ]

@@ -19,19 +19,17 @@ torque and :math:`s^T I_a s` to :math:`s^T M s`.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..filtered_regressor import check_robot, projector, resolve_parametrization
+from ..regressors.parametrization import projector, resolve_parametrization
+from ..regressors.regressor import Regressor
+from ..robots.robot import Robot, require_robot
+from ..types import Diagnostics, FloatArray
 from ..validation import as_gain, as_vector, positive_scalar
-from .protocol import Diagnostics, FloatArray
 from .tracking import SlidingSurface, TrackingState
-
-if TYPE_CHECKING:
-    from ..regressor import Regressor
-    from ..robot import Robot
 
 
 class AdaptiveControllerBase:
@@ -61,9 +59,8 @@ class AdaptiveControllerBase:
         theta_true: ArrayLike | None = None,
         dt: float,
     ) -> None:
-        from ..regressor import Regressor
 
-        self.robot = check_robot(robot)
+        self.robot = require_robot(robot, type(self).__name__)
         self.nv = int(robot.nv)
         self.surface = SlidingSurface(robot, Lambda)
         self.Lambda = self.surface.Lambda
@@ -94,7 +91,7 @@ class AdaptiveControllerBase:
 
     @property
     def diagnostics(self) -> Diagnostics:
-        """Quantities of the last step (see :mod:`fracpin.controllers.protocol`)."""
+        """Quantities of the last step (see :mod:`fracpin.types`)."""
         return dict(self._last)
 
     def reset(self) -> None:
@@ -128,4 +125,4 @@ class AdaptiveControllerBase:
         self._last = last
 
 
-__all__ = ["AdaptiveControllerBase", "resolve_parametrization"]
+__all__ = ["AdaptiveControllerBase"]

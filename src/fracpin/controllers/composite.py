@@ -6,7 +6,7 @@ r"""Fractional-order composite adaptive controller (eq. 26).
     \dot{\hat\theta} = -P\,[\,Y^T s + W^T R\, e_i\,],\qquad e_i = W\hat\theta - y,
 
 where :math:`(W, y)` is the acceleration-free filtered regressor of
-:class:`~fracpin.filtered_regressor.FilteredRegressor` with the fractional
+:class:`~fracpin.regressors.filtered.FilteredRegressor` with the fractional
 low-pass :math:`\lambda_f/(s^\alpha + \lambda_f)`. The identification term is
 integrated implicitly (:class:`~fracpin.controllers.gain.AdaptationGain`), so the
 update is stable for any gain and ``dt``.
@@ -40,34 +40,19 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..errors import NonFiniteError, ParameterError
-from ..filtered_regressor import FilteredRegressor, as_orders
-from ..validation import as_gain, as_vector, check_order, positive_scalar
+from ..errors import ParameterError
+from ..regressors.filtered import FilteredRegressor
+from ..robots.robot import Robot
+from ..types import FloatArray
+from ..validation import as_gain, as_orders, as_vector, check_order, finite_scalar, positive_scalar
 from .adaptive_base import AdaptiveControllerBase
 from .gain import AdaptationGain
 from .order_selection import OrderSelector
-from .protocol import FloatArray
-
-if TYPE_CHECKING:
-    from ..robot import Robot
-
-
-def _sample_time(t: Any) -> float:
-    """Return ``t`` as a finite float, or raise a FracpinError naming it."""
-    try:
-        value = float(t)
-    except (TypeError, ValueError) as exc:
-        raise ParameterError(
-            f"t must be a number, got {t!r}", name="t", value=t, expected="finite time [s]"
-        ) from exc
-    if not math.isfinite(value):
-        raise NonFiniteError(f"t must be finite, got {t!r}", name="t", index=())
-    return value
 
 
 class CompositeAdaptiveController(AdaptiveControllerBase):
@@ -224,10 +209,10 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
     ) -> FloatArray:
         """Filter, pick the order, advance the estimate, return the torque [N m].
 
-        See :class:`~fracpin.controllers.protocol.Controller`.
+        See :class:`~fracpin.types.Controller`.
         """
         if not (type(t) is float and math.isfinite(t)):
-            t = _sample_time(t)
+            t = finite_scalar(t, "t")
         ref = self.surface(q, v, q_d, v_d, a_d)
         Y = self.sl_regressor(ref)
         W_all, y_all = self.filtered.update_trusted(ref.q, ref.v, self._tau_applied)

@@ -12,18 +12,13 @@ This is the non-adaptive baseline of the adaptive controllers.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..filtered_regressor import check_robot
+from ..robots.robot import Robot, require_robot
+from ..types import Diagnostics, FloatArray
 from ..validation import as_gain
-from .protocol import Diagnostics, FloatArray
 from .tracking import SlidingSurface
-
-if TYPE_CHECKING:
-    from ..robot import Robot
 
 
 class ComputedTorqueController:
@@ -40,7 +35,7 @@ class ComputedTorqueController:
     """
 
     def __init__(self, robot: Robot, Lambda: ArrayLike, KD: ArrayLike) -> None:
-        self.robot = check_robot(robot)
+        self.robot = require_robot(robot, "ComputedTorqueController")
         self.surface = SlidingSurface(robot, Lambda)
         self.Lambda = self.surface.Lambda
         self.KD = as_gain(KD, robot.nv, "KD")

@@ -39,8 +39,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.linalg import lapack
 
+from ..types import FloatArray
 from ..validation import as_gain, check_choice, positive_scalar
-from .protocol import FloatArray
 
 GAIN_KINDS = ("constant", "least_squares")
 

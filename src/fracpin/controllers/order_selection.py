@@ -27,8 +27,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ..types import FloatArray
 from ..validation import positive_scalar
-from .protocol import FloatArray
 
 
 class OrderSelector:

@@ -12,16 +12,14 @@ estimate need not converge to the true parameters.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..robots.robot import Robot
+from ..types import FloatArray
 from .adaptive_base import AdaptiveControllerBase
-from .protocol import FloatArray
-
-if TYPE_CHECKING:
-    from ..robot import Robot
 
 
 class SlotineLiController(AdaptiveControllerBase):

@@ -20,17 +20,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
+from ..robots.robot import Robot
+from ..types import FloatArray
 from ..validation import as_gain, as_vector
-from .protocol import FloatArray
-
-if TYPE_CHECKING:
-    from ..robot import Robot
 
 _F64 = np.dtype(np.float64)
 

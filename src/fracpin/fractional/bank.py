@@ -16,15 +16,13 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from ..errors import ParameterError
 from ..validation import check_order, positive_scalar
 from .lowpass import FractionalLowPass
 from .realization import modal_engine
 from .sampled import SampledFilter
-
-FloatArray = NDArray[np.float64]
 
 
 class FilterBank(SampledFilter):

@@ -38,9 +38,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg.blas
-from numpy.typing import NDArray
 
-FloatArray = NDArray[np.float64]
+from ..types import FloatArray
 
 TINY = 1e-200
 """States smaller than this are set to zero now and then (subnormals are slow)."""

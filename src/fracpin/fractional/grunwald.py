@@ -21,9 +21,8 @@ not apply.
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
 
-FloatArray = NDArray[np.float64]
+from ..types import FloatArray
 
 
 def gl_coefficients(alpha: float, n: int) -> FloatArray:

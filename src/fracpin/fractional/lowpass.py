@@ -43,14 +43,13 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from ..errors import DimensionError, ParameterError
+from ..types import FloatArray
 from ..validation import check_choice, check_finite, check_order, positive_scalar
 from .realization import Realization, realize
 from .sampled import SampledFilter
-
-FloatArray = NDArray[np.float64]
 
 METHODS = ("soe", "gl", "oustaloup")
 MAX_MU = 1e12

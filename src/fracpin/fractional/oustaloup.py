@@ -28,9 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
-from numpy.typing import NDArray
 
-FloatArray = NDArray[np.float64]
+from ..types import FloatArray
 
 REFINED_B = 10.0
 REFINED_D = 9.0

@@ -18,11 +18,9 @@ linearly with the distance to it, up to 1. Each node is a mode
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
 
+from ..types import FloatArray
 from .reference import dc_tail, stieltjes_density
-
-FloatArray = NDArray[np.float64]
 
 FAST_RATE = 40.0
 """Rates [1/sample] above which a mode is folded into the direct term."""

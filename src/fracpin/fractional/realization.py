@@ -12,16 +12,14 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from ..errors import ParameterError
+from ..types import FloatArray
 from ..validation import positive_scalar
 from .engine import DenseEngine, ModalEngine
 from .grunwald import GrunwaldEngine
 from .oustaloup import close_loop, discretize_state_space, oustaloup_state_space
 from .soe import DEFAULT_HORIZON, DEFAULT_TOL, SOEDesign, design_soe
-
-FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)

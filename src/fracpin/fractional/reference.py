@@ -32,9 +32,10 @@ import scipy.integrate
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import ParameterError
+from ..types import FloatArray
 from ..validation import as_float, check_finite, check_order, positive_scalar
+from .engine import foh_gains
 
-FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
 
 
@@ -219,7 +220,6 @@ def sampled_frequency_response(
 
 
 def _sampled_gain(alpha: float, mu: float, theta: float, hold: str) -> complex:
-    from .engine import foh_gains
 
     rotation = np.exp(-1j * theta)
     if alpha >= 1.0:  # one mode of rate mu, residue mu

@@ -12,12 +12,11 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from ..errors import DimensionError, ParameterError
+from ..types import FloatArray
 from ..validation import as_float, check_finite
-
-FloatArray = NDArray[np.float64]
 
 
 class SampledFilter:

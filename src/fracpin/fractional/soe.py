@@ -43,11 +43,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import FilterDesignError
+from ..types import FloatArray
 from .engine import foh_gains
 from .quadrature import stieltjes_modes
 from .reference import mittag_leffler
-
-FloatArray = NDArray[np.float64]
 
 DEFAULT_TOL = 1e-8
 """Default bound on the step-response error over the horizon."""

@@ -22,7 +22,7 @@ import meshcat
 import umsgpack
 
 from ..errors import FracpinError
-from ..result import atomic_write
+from ..files import atomic_write
 
 VIEWER_JS = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
 

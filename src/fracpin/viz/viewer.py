@@ -1,7 +1,7 @@
 """Meshcat viewer: the robot in a browser, its recorded motion, and an HTML export.
 
 :class:`MeshcatViewer` draws a robot from its Pinocchio geometry models (the
-URDF's meshes, ``package://`` already resolved by :class:`~fracpin.robot.Robot`;
+URDF's meshes, ``package://`` already resolved by :class:`~fracpin.robots.robot.Robot`;
 ``.dae``, ``.stl`` and ``.obj`` files and the URDF primitives). Every command
 is both sent to a meshcat server, when there is one, and recorded, so
 :meth:`MeshcatViewer.to_html` writes one self-contained HTML file (meshcat's
@@ -66,7 +66,7 @@ class MeshcatViewer:
     """Show a robot in meshcat, animate a recorded run, export it as one HTML file.
 
     Args:
-        robot: A :class:`~fracpin.robot.Robot` (uses ``model``, ``visual_model``,
+        robot: A :class:`~fracpin.robots.robot.Robot` (uses ``model``, ``visual_model``,
             ``collision_model`` and ``name``).
         zmq_url: ZeroMQ address of a running meshcat server (for example
             ``"tcp://127.0.0.1:6000"`` from ``meshcat-server``; note that
@@ -250,7 +250,7 @@ class MeshcatViewer:
         call does not block), and is kept for :meth:`to_html`.
 
         Args:
-            result: A :class:`~fracpin.result.SimulationResult` (``t``, ``q`` and
+            result: A :class:`~fracpin.simulation.result.SimulationResult` (``t``, ``q`` and
                 optionally ``q_d``), or anything with those arrays.
             speed: Playback speed (2.0 plays twice as fast as real time).
             fps: Frames per second of the animation [1/s].

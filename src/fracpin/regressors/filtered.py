@@ -1,0 +1,178 @@
+r"""Acceleration-free filtered regressor :math:`(W, y)` for parameter identification.
+
+With the generalised momentum :math:`p = M(q)\\dot q = Y_p(q, \\dot q)\\,\theta`
+and :math:`\beta = C(q, \\dot q)^T \\dot q - g(q) = Y_b(q, \\dot q)\\,\theta`,
+the rigid-body dynamics read :math:`\tau = \\dot p - \beta`. Any linear
+filter :math:`H` (here the fractional low-pass
+:math:`\\lambda/(s^\alpha + \\lambda)`, one per order of a bank) therefore gives
+
+.. math::
+
+    y = H[\tau] = H[\\dot Y_p - Y_b]\\,\theta = W \theta,
+
+and no joint acceleration is ever needed.
+
+Sampling. Samples come at :math:`t_k = k\\,dt`. Over the period
+:math:`[t_{k-1}, t_k]` the filter input is held constant (zero-order hold):
+
+- :math:`\\dot Y_p \approx (Y_p(t_k) - Y_p(t_{k-1}))/dt`, exact for the mean of
+  :math:`\\dot p` over the period;
+- :math:`Y_b` is taken at the period's midpoint by the trapezoid
+  :math:`(Y_b(t_{k-1}) + Y_b(t_k))/2`;
+- the torque is the one *applied over that period*, i.e. the command
+  computed at :math:`t_{k-1}` and held.
+
+The same :class:`~fracpin.fractional.FilterBank` filters both, so
+:math:`W_k \theta^* - y_k` is only the (second-order) quadrature error of the
+hold: on the paper's case about :math:`10^{-8}` of :math:`|y|` at
+:math:`dt = 2\\cdot10^{-4}` s. ``W_k`` and ``y_k`` refer to time :math:`t_k`.
+Only regressors of the configuration are differenced, never ``q`` itself, so
+continuous joints (cos/sin coordinates) need no special care.
+
+Armature. A known rotor inertia :math:`I_a` (``robot.armature``, not part of
+the regressors) adds :math:`I_a \ddot q = \frac{d}{dt}(I_a \dot q)` to the
+torque; its filtered value is removed from ``y`` the same way, from the
+velocity difference over the period.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ..fractional import FilterBank
+from ..robots.robot import Robot, require_robot
+from ..types import FloatArray
+from ..validation import as_orders, as_vector, positive_scalar
+from .parametrization import projector, resolve_parametrization
+from .regressor import Regressor
+
+
+class FilteredRegressor:
+    r"""Filtered regressor ``W`` and filtered torque ``y`` for a bank of fractional orders.
+
+    Args:
+        robot: Robot model (only its kinematics matter: ``W`` is linear in the parameters).
+        parametrization: Parameters ``theta`` that ``W`` multiplies: ``None`` or
+            ``"base"`` (the robot's base parameters), ``"standard"``, or any
+            Parametrization.
+        alphas: One fractional order or a sequence of orders, each in (0, 1].
+        lam: Filter constant :math:`\\lambda` of :math:`\\lambda/(s^\alpha+\\lambda)` [1/s^alpha].
+        dt: Sample period [s].
+        regressor: A :class:`~fracpin.regressors.regressor.Regressor` of ``robot`` to share
+            (built if ``None``).
+        filter_options: Extra keyword arguments for
+            :class:`~fracpin.fractional.FilterBank` (method, tolerance...).
+
+    Example:
+        >>> fr = FilteredRegressor(robot, None, alphas=[1.0, 0.5], lam=120.0, dt=2e-4)
+        >>> W, y = fr.update(q, v, tau_held_over_last_period)   # (2, nv, dim), (2, nv)
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        parametrization: Any,
+        alphas: float | Sequence[float],
+        lam: float,
+        dt: float,
+        *,
+        regressor: Regressor | None = None,
+        filter_options: Mapping[str, Any] | None = None,
+    ) -> None:
+
+        self.robot = require_robot(robot, "FilteredRegressor")
+        self.nq = int(robot.nq)
+        self.nv = int(robot.nv)
+        self.alphas = as_orders(alphas)
+        self.lam = positive_scalar(lam, "lam")
+        self.dt = positive_scalar(dt, "dt")
+        if regressor is None:
+            regressor = Regressor(robot)
+        self.regressor = regressor
+        # one call sharing the kinematics when the Regressor offers it
+        self._momentum_beta = getattr(
+            regressor, "momentum_beta_trusted", getattr(regressor, "momentum_beta", None)
+        )
+        self.parametrization = resolve_parametrization(robot, parametrization)
+        self.dim = int(self.parametrization.dim)
+        self._project = projector(self.parametrization)
+        options = {"shape": (self.nv, self.dim + 1), **dict(filter_options or {})}
+        self.bank = FilterBank(self.alphas, self.lam, self.dt, **options)
+        self._input = np.zeros((self.nv, self.dim + 1))
+        self._previous: FloatArray | None = None
+        armature = np.asarray(getattr(robot, "armature", np.zeros(self.nv)), dtype=float)
+        self._armature = armature.copy() if np.any(armature) else None
+        self._previous_v = np.zeros(self.nv)
+        self._zero_W = np.zeros((len(self.alphas), self.nv, self.dim))
+        self._zero_y = np.zeros((len(self.alphas), self.nv))
+
+    @property
+    def n_orders(self) -> int:
+        """Number of fractional orders in the bank."""
+        return len(self.alphas)
+
+    def reset(self) -> None:
+        """Put the filters back at rest and forget the previous sample."""
+        self.bank.reset()
+        self._previous = None
+
+    def update(
+        self, q: ArrayLike, v: ArrayLike, tau_applied: ArrayLike
+    ) -> tuple[FloatArray, FloatArray]:
+        """Advance the filters to the time of this sample.
+
+        Args:
+            q: Configuration at this sample, shape (nq,).
+            v: Velocity at this sample, shape (nv,) [rad/s].
+            tau_applied: Torque applied (held) over the period that ends at this
+                sample, shape (nv,) [N m]; ignored at the first sample.
+
+        Returns:
+            ``(W, y)`` at this sample: ``W`` of shape (n_orders, nv, dim) and
+            ``y`` of shape (n_orders, nv) [N m]. Both are zero at the first
+            sample (filters at rest).
+        """
+        q_ = as_vector(q, self.nq, "q")
+        v_ = as_vector(v, self.nv, "v")
+        tau = as_vector(tau_applied, self.nv, "tau_applied")
+        return self.update_trusted(q_, v_, tau)
+
+    def update_trusted(
+        self, q: FloatArray, v: FloatArray, tau_applied: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
+        """:meth:`update` without input checks, for callers that validated already."""
+        project = self._project
+        if self._momentum_beta is not None:
+            momentum_std, beta_std = self._momentum_beta(q, v)
+        else:
+            momentum_std, beta_std = self.regressor.momentum(q, v), self.regressor.beta(q, v)
+        momentum = project(momentum_std)
+        beta = project(beta_std)
+        momentum *= 1.0 / self.dt
+        beta *= 0.5
+        # u = (Y_p,k - Y_p,k-1)/dt - (Y_b,k + Y_b,k-1)/2 = (Y_p/dt - Y_b/2)_k - (Y_p/dt + Y_b/2)_k-1
+        previous = self._previous
+        self._previous = momentum + beta
+        previous_v = self._previous_v
+        self._previous_v = v
+        if previous is None:
+            self.bank.reset()
+            return self._zero_W.copy(), self._zero_y.copy()
+        u = self._input
+        head = u[:, : self.dim]
+        np.subtract(momentum, beta, out=head)
+        head -= previous
+        u[:, self.dim] = tau_applied
+        if self._armature is not None:
+            u[:, self.dim] -= self._armature * (v - previous_v) * (1.0 / self.dt)
+        out = np.asarray(self.bank.step(u))
+        return out[..., : self.dim], out[..., self.dim]
+
+
+__all__ = [
+    "FilteredRegressor",
+]

@@ -1,0 +1,354 @@
+r"""Linear parametrizations of the dynamics: standard, base, and any other.
+
+Every regressor of :mod:`fracpin.regressors.regressor` is linear in the standard
+parameters :math:`\pi` (10 per body). A parametrization replaces them by
+:math:`\theta = K\pi` of smaller dimension, with a projection :math:`E` such
+that :math:`Y E K = Y` for every regressor :math:`Y` of the robot, so that
+
+.. math:: Y\pi = (Y E)(K\pi) = \mathrm{project}(Y)\,\mathrm{from\_standard}(\pi).
+
+:class:`BaseParameters` finds the identifiable combinations (base
+parameters) numerically, by Gautier's method: stack torque regressors at
+seeded random states within the joint limits, take a QR decomposition with
+column pivoting, keep the columns whose ``|R_ii|`` exceeds
+``rank_tolerance * |R_00|`` (default :data:`RANK_TOLERANCE`), and express the
+others as combinations of them (the regrouping matrix).
+
+Example:
+    >>> base = BaseParameters(load_robot("panda"))
+    >>> base.dim
+    43
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+import scipy.linalg
+from numpy.typing import ArrayLike
+
+from ..errors import DimensionError, ParameterError
+from ..robots.robot import Robot, require_robot
+from ..types import FloatArray
+from ..validation import as_array, as_float, as_rng, as_vector
+from .regressor import Regressor
+
+RANK_TOLERANCE = 1e-8
+"""Relative threshold on ``|R_ii| / |R_00|`` below which a column is dependent."""
+
+_QR_BLOCK_ROWS = 32
+
+PARAMETER_NAMES = ("m", "mx", "my", "mz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
+"""Names of a body's 10 standard parameters, Pinocchio order (about the joint origin)."""
+
+
+@runtime_checkable
+class Parametrization(Protocol):
+    """A linear map from standard parameters to ``dim`` parameters.
+
+    Identity: ``Y_std @ pi == project(Y_std) @ from_standard(pi)`` for every
+    regressor ``Y_std`` of the robot.
+    """
+
+    dim: int
+    names: list[str]
+
+    def project(self, Y_std: ArrayLike) -> FloatArray:
+        """Map ``(..., nv, nparams)`` standard regressors to ``(..., nv, dim)``."""
+        ...
+
+    def from_standard(self, pi: ArrayLike) -> FloatArray:
+        """Map standard parameters ``(nparams,)`` to ``(dim,)``."""
+        ...
+
+
+def standard_names(robot: Robot) -> list[str]:
+    """Return ``"<joint>.<parameter>"`` for each of the robot's standard parameters."""
+    return [f"{joint}.{name}" for joint in robot.joint_names for name in PARAMETER_NAMES]
+
+
+class _Linear:
+    """Shared implementation: ``theta = K pi``, ``Y_theta = Y E``."""
+
+    def __init__(self, robot: Robot, K: FloatArray, E: FloatArray, names: list[str]) -> None:
+        require_robot(robot, type(self).__name__)
+        self.robot = robot
+        self.nparams = 10 * robot.nbodies
+        self.dim = int(K.shape[0])
+        self.names = list(names)
+        self.regrouping: FloatArray = K
+        self.projection: FloatArray = E
+
+    def project(self, Y_std: ArrayLike) -> FloatArray:
+        """Map ``(..., nv, nparams)`` standard regressors to ``(..., nv, dim)``."""
+        Y = as_float(Y_std, "Y_std")
+        if Y.ndim < 1 or Y.shape[-1] != self.nparams:
+            raise DimensionError(
+                f"Y_std must end with {self.nparams} columns, got shape {Y.shape}",
+                name="Y_std",
+                expected=(..., self.nparams),
+                got=Y.shape,
+            )
+        return Y @ self.projection
+
+    def from_standard(self, pi: ArrayLike) -> FloatArray:
+        """Map standard parameters ``(nparams,)`` to ``(dim,)``."""
+        return self.regrouping @ as_vector(pi, self.nparams, "pi")
+
+    def to_standard(self, theta: ArrayLike) -> FloatArray:
+        """Return standard parameters ``E theta`` with ``from_standard(E theta) == theta``.
+
+        They give the same dynamics as any standard vector with these
+        ``theta``, but need not be physically consistent.
+        """
+        return self.projection @ as_vector(theta, self.dim, "theta")
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.robot.name!r}, dim={self.dim})"
+
+
+class StandardParameters(_Linear):
+    """The identity parametrization: ``theta = pi`` (10 per body).
+
+    Args:
+        robot: The robot.
+    """
+
+    def __init__(self, robot: Robot) -> None:
+        require_robot(robot, "StandardParameters")
+        n = 10 * robot.nbodies
+        super().__init__(robot, np.eye(n), np.eye(n), standard_names(robot))
+
+
+def sample_states(
+    robot: Robot, samples: int, rng: np.random.Generator | int | None
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Draw ``samples`` random states: q within limits, v and a standard normal.
+
+    Returns:
+        ``(q, v, a)`` of shapes ``(samples, nq)``, ``(samples, nv)``, ``(samples, nv)``.
+    """
+    generator = as_rng(rng)
+    q = np.array([robot.random_configuration(generator) for _ in range(samples)])
+    v = generator.standard_normal((samples, robot.nv))
+    a = generator.standard_normal((samples, robot.nv))
+    return q, v, a
+
+
+class BaseParameters(_Linear):
+    """Base (identifiable) parameters by QR with column pivoting (Gautier).
+
+    Args:
+        robot: The robot.
+        samples: Number of random states stacked (default: enough for
+            ``4 * nparams`` rows, at least 50).
+        rng: Seed or generator of the states (default 0: reproducible).
+        rank_tolerance: Columns with ``|R_ii| <= rank_tolerance * |R_00|``
+            are dependent (default :data:`RANK_TOLERANCE`).
+
+    Attributes:
+        regrouping: ``K`` ``(dim, nparams)``: ``theta = K pi``; the columns of
+            the independent parameters form the identity, the others hold the
+            coefficients with which they regroup.
+        projection: ``E`` ``(nparams, dim)``, selects the independent columns.
+        independent: Indices of the standard parameters kept (one per base
+            parameter, in the order of ``theta``).
+        names: Name of the standard parameter each base parameter starts
+            from, with ``"+"`` appended when others regroup into it.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        *,
+        samples: int | None = None,
+        rng: np.random.Generator | int | None = 0,
+        rank_tolerance: float = RANK_TOLERANCE,
+    ) -> None:
+        require_robot(robot, "BaseParameters")
+        nparams = 10 * robot.nbodies
+        count = samples if samples is not None else max(50, -(-4 * nparams // robot.nv))
+        if isinstance(count, bool) or not isinstance(count, int | np.integer) or count < 1:
+            raise ParameterError(
+                f"samples must be an integer >= 1, got {samples!r}",
+                name="samples",
+                value=samples,
+                expected=">= 1",
+            )
+        if not (isinstance(rank_tolerance, float | int) and 0.0 < rank_tolerance < 1.0):
+            raise ParameterError(
+                "rank_tolerance must lie in (0, 1)",
+                name="rank_tolerance",
+                value=rank_tolerance,
+                expected="(0, 1)",
+            )
+        q, v, a = sample_states(robot, count, rng)
+        W = Regressor(robot).torque_batch(q, v, a).reshape(-1, nparams)
+        K, independent = regroup(W, rank_tolerance)
+        E = np.zeros((nparams, K.shape[0]))
+        E[independent, np.arange(len(independent))] = 1.0
+        std = standard_names(robot)
+        names = []
+        for row, index in enumerate(independent):
+            regrouped = np.count_nonzero(K[row]) > 1
+            names.append(std[index] + ("+" if regrouped else ""))
+        super().__init__(robot, K, E, names)
+        self.independent: list[int] = [int(i) for i in independent]
+        self.rank_tolerance = rank_tolerance
+
+
+def regroup(W: FloatArray, rank_tolerance: float = RANK_TOLERANCE) -> tuple[FloatArray, list[int]]:
+    """Return the regrouping matrix ``K`` and independent columns of a stacked regressor.
+
+    ``W P = Q [R1 R2]`` with column pivoting; the first ``r`` pivoted columns
+    are independent and ``W[:, dependent] = W[:, independent] @ B`` with
+    ``B = R1^-1 R2``, so ``W pi = W[:, independent] @ (K pi)``.
+
+    Args:
+        W: Stacked regressor ``(rows, nparams)``.
+        rank_tolerance: Relative threshold on ``|R_ii| / |R_00|``.
+    """
+    # Reduce W to a square R0 (W = Q0 R0) by QR on blocks of rows, then pivot on R0:
+    # column norms are invariant under Q0, so the pivots and R are those of W. Small
+    # blocks keep LAPACK fast on a loaded machine (threaded QR of tall matrices stalls).
+    R0 = np.zeros((0, W.shape[1]))
+    for start in range(0, W.shape[0], _QR_BLOCK_ROWS):
+        stacked = np.vstack([R0, W[start : start + _QR_BLOCK_ROWS]])
+        R0 = scipy.linalg.qr(stacked, mode="r")[0][: W.shape[1]]
+    _, R, perm = scipy.linalg.qr(R0, mode="economic", pivoting=True)
+    diagonal = np.abs(np.diag(R))
+    if diagonal.size == 0 or diagonal[0] == 0.0:
+        raise ParameterError("the regressor is zero: nothing is identifiable", name="W")
+    rank = int(np.sum(diagonal > rank_tolerance * diagonal[0]))
+    independent = [int(i) for i in perm[:rank]]
+    dependent = perm[rank:]
+    B = scipy.linalg.solve_triangular(R[:rank, :rank], R[:rank, rank:])
+    B[np.abs(B) < 1e-10 * max(1.0, float(np.max(np.abs(B), initial=0.0)))] = 0.0
+    K = np.zeros((rank, W.shape[1]))
+    K[np.arange(rank), independent] = 1.0
+    K[:, dependent] = B
+    return K, independent
+
+
+class LinearParametrization(_Linear):
+    """Any parametrization ``theta = G pi`` that is a function of the base parameters.
+
+    The projection is built from the robot's base parameters: if
+    ``G = T K_base`` with ``T`` invertible, then ``E = E_base T^-1`` and
+    ``Y E G = Y`` for every regressor of the robot.
+
+    Args:
+        robot: The robot.
+        G: Map from standard parameters ``(dim, nparams)``; ``dim`` must equal
+            the number of base parameters.
+        names: Names of the parameters (default ``theta1..``).
+        base: Base parameters of the robot (computed if None).
+
+    Attributes:
+        base: The base parameters used.
+        to_base: ``T`` ``(dim, dim)``: ``theta = T theta_base``.
+
+    Raises:
+        ParameterError: ``G`` is not an invertible function of the base parameters.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        G: ArrayLike,
+        names: list[str] | None = None,
+        *,
+        base: BaseParameters | None = None,
+    ) -> None:
+        require_robot(robot, "LinearParametrization")
+        nparams = 10 * robot.nbodies
+        matrix = as_array(G, (None, nparams), "G")
+        base = base if base is not None else BaseParameters(robot)
+        if matrix.shape[0] != base.dim:
+            raise ParameterError(
+                f"G has {matrix.shape[0]} rows but the robot has {base.dim} base parameters",
+                name="G",
+                value=matrix.shape,
+                expected=(base.dim, nparams),
+            )
+        T = matrix @ base.projection  # G = T K_base  =>  T = G E_base
+        scale = max(1.0, float(np.max(np.abs(matrix))))
+        if not np.allclose(T @ base.regrouping, matrix, rtol=0.0, atol=1e-9 * scale):
+            raise ParameterError(
+                "G is not a function of the base parameters: it would need parameters that"
+                " the dynamics do not determine",
+                name="G",
+                value=matrix,
+            )
+        if np.linalg.cond(T) > 1e12:
+            raise ParameterError(
+                "G is not invertible on the base parameters (rank deficient)",
+                name="G",
+                value=matrix,
+            )
+        E = base.projection @ np.linalg.inv(T)
+        super().__init__(robot, matrix, E, names or [f"theta{i + 1}" for i in range(base.dim)])
+        self.base = base
+        self.to_base: FloatArray = T
+
+
+def projector(parametrization: Any) -> Callable[[FloatArray], FloatArray]:
+    """Return a fast ``Y_std (nv, nparams) -> Y (nv, dim)`` equal to ``parametrization.project``.
+
+    Base parameters select columns (a gather instead of a product with the
+    selection matrix); other linear parametrizations multiply by their
+    projection matrix; anything else falls back on ``project``.
+    """
+    matrix = getattr(parametrization, "projection", None)
+    if isinstance(matrix, np.ndarray) and matrix.ndim == 2:
+        E = np.asarray(matrix, dtype=float)
+        columns = np.flatnonzero(E.any(axis=1))
+        selection = np.argmax(E, axis=0)
+        if np.array_equal(E[selection, np.arange(E.shape[1])], np.ones(E.shape[1])) and (
+            np.count_nonzero(E) == E.shape[1] == columns.size
+        ):
+            return lambda Y: Y[:, selection]
+        return lambda Y: Y @ E
+    return lambda Y: np.asarray(parametrization.project(Y), dtype=float)
+
+
+def resolve_parametrization(robot: Robot, parametrization: Any) -> Parametrization:
+    """Return the parametrization a controller works in.
+
+    Args:
+        robot: The controller's model.
+        parametrization: ``None`` or ``"base"`` (base parameters), ``"standard"``
+            (10 per body), or any object with ``dim``, ``project`` and ``from_standard``.
+
+    Raises:
+        ParameterError: Anything else.
+    """
+    if parametrization is None or (isinstance(parametrization, str) and parametrization == "base"):
+        return BaseParameters(robot)
+    if isinstance(parametrization, str) and parametrization == "standard":
+        return StandardParameters(robot)
+    if all(hasattr(parametrization, a) for a in ("dim", "project", "from_standard")):
+        return parametrization  # type: ignore[no-any-return, unused-ignore]
+    raise ParameterError(
+        f"parametrization must be None, 'base', 'standard' or a Parametrization,"
+        f" got {parametrization!r}",
+        name="parametrization",
+        value=parametrization,
+        expected="None | 'base' | 'standard' | Parametrization",
+    )
+
+
+__all__ = [
+    "RANK_TOLERANCE",
+    "BaseParameters",
+    "LinearParametrization",
+    "Parametrization",
+    "StandardParameters",
+    "projector",
+    "regroup",
+    "resolve_parametrization",
+    "sample_states",
+    "standard_names",
+]

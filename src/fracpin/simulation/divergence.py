@@ -1,0 +1,139 @@
+r"""Divergence of a simulation: detection, its cause and what to change.
+
+A run whose state becomes non-finite or runs away, or whose controller returns
+a non-finite torque, stops with :class:`~fracpin.errors.SimulationDiverged`,
+which says when, how large the state was, and a hint: usually ``dt`` against
+the closed loop's fastest rate :math:`K_D/\lambda_{min}(M)`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from ..errors import FracpinError, SimulationDiverged, TrajectoryError
+from ..types import Controller, FloatArray, Trajectory
+from .recorder import Recorder
+from .setup import SimulationSetup
+
+
+def _stiffness(setup: SimulationSetup, controller: Controller, q_rows: FloatArray) -> float | None:
+    """Fastest closed-loop rate max eig(M^-1 KD) over recorded configurations [1/s]."""
+    KD = getattr(controller, "KD", None)
+    if KD is None or len(q_rows) == 0:
+        return None
+    try:
+        from scipy.linalg import eigh
+
+        kd = np.asarray(KD, dtype=float)
+        kd = kd * np.eye(setup.nv) if kd.ndim == 0 else (np.diag(kd) if kd.ndim == 1 else kd)
+        picks = q_rows[np.linspace(0, len(q_rows) - 1, min(50, len(q_rows))).astype(int)]
+        rates = [
+            float(eigh(kd, np.asarray(setup.plant.mass_matrix(qi)), eigvals_only=True).max())
+            for qi in picks
+            if np.all(np.isfinite(qi))
+        ]
+    except (ValueError, np.linalg.LinAlgError, FracpinError):
+        return None
+    return max(rates) if rates else None
+
+
+def _hint(setup: SimulationSetup, controller: Controller, q_rows: FloatArray) -> str:
+    rate = _stiffness(setup, controller, q_rows)
+    dt = setup.dt
+    if rate is not None and rate * dt > 1.0:  # the sampled loop is unstable beyond ~2
+        advice = 0.5 / rate
+        exponent = math.floor(math.log10(advice))
+        advice = math.floor(advice / 10**exponent) * 10**exponent
+        return (
+            f"dt = {dt:.3g} s is too coarse for KD/min eig(M) = {rate:.4g} 1/s;"
+            f" use dt ≤ {advice:.1g} s (or a smaller KD)"
+        )
+    extra = f" (KD/min eig(M) = {rate:.4g} 1/s is resolved by dt = {dt:.3g} s)" if rate else ""
+    return (
+        "the sampled loop is not the cause" + extra + "; check the adaptation gain (Gamma)"
+        ", the trajectory's speed, torque limits and the plant's parameters"
+    )
+
+
+def raise_diverged(
+    setup: SimulationSetup,
+    controller: Controller,
+    rec: Recorder,
+    rows: int,
+    t: float,
+    q: FloatArray,
+    v: FloatArray,
+    meta: dict[str, Any],
+) -> None:
+    """Raise :class:`SimulationDiverged` for a non-finite or runaway state.
+
+    Args:
+        setup: The run's validated arguments.
+        controller: The controller (its ``KD`` gives the ``dt`` hint).
+        rec: The recorder; its first ``rows`` rows become the partial result.
+        rows: Number of rows recorded.
+        t: Time of the divergence [s].
+        q: Configuration reached [rad or m].
+        v: Velocity reached [rad/s or m/s].
+        meta: The run's metadata.
+
+    Raises:
+        SimulationDiverged: Always, with the time, the state norm, a hint and
+            the partial result.
+    """
+    state_norm = float(np.sqrt(q @ q + v @ v))
+    hint = _hint(setup, controller, rec.q[:rows])
+    partial = rec.result(rows, setup, {**meta, "diverged_at": t}, complete=False)
+    kind = "non-finite" if not math.isfinite(state_norm) else f"runaway (|v| > {setup.max_speed:g})"
+    raise SimulationDiverged(
+        f"simulation diverged at t = {t:.6g} s: state {kind}, |(q, v)| = {state_norm:.3g}; {hint}",
+        time=t, state_norm=state_norm, hint=hint, result=partial,
+    )  # fmt: skip
+
+
+def raise_bad_torque(
+    setup: SimulationSetup,
+    controller: Controller,
+    trajectory: Trajectory,
+    rec: Recorder,
+    rows: int,
+    t: float,
+    tau: FloatArray,
+    meta: dict[str, Any],
+) -> None:
+    """Raise the error for a non-finite torque: the trajectory's, else a divergence.
+
+    Args:
+        setup: The run's validated arguments.
+        controller: The controller that returned ``tau``.
+        trajectory: The desired trajectory, called again at ``t``.
+        rec: The recorder; its first ``rows`` rows become the partial result.
+        rows: Number of rows recorded.
+        t: Time of the torque [s].
+        tau: The non-finite torque [N·m or N].
+        meta: The run's metadata.
+
+    Raises:
+        TrajectoryError: If the trajectory is non-finite at ``t``.
+        SimulationDiverged: Otherwise, with the time, a hint and the partial result.
+    """
+    desired = trajectory(t)
+    for name, value in zip(("q_d", "v_d", "a_d"), desired, strict=True):
+        if not np.all(np.isfinite(np.asarray(value, dtype=float))):
+            raise TrajectoryError(
+                f"trajectory({t:.6g}) returned a non-finite {name}: {value}",
+                name=name, time=t, value=value,
+            )  # fmt: skip
+    hint = _hint(setup, controller, rec.q[:rows])
+    partial = rec.result(rows, setup, {**meta, "diverged_at": t}, complete=False)
+    raise SimulationDiverged(
+        f"simulation diverged at t = {t:.6g} s: the controller returned a non-finite"
+        f" torque {tau}; {hint}",
+        time=t, state_norm=float("nan"), hint=hint, result=partial,
+    )  # fmt: skip
+
+
+__all__ = ["raise_bad_torque", "raise_diverged"]

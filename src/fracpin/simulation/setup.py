@@ -1,0 +1,287 @@
+"""Setup of a simulation: validated arguments, trajectory sampling, run metadata.
+
+:class:`SimulationSetup` checks the arguments of :func:`~fracpin.simulation.simulator.simulate`
+(sizes, periods, limits, the trajectory's first sample) and picks the plant's
+fast dynamics; :func:`trajectory_chunk` samples fracpin's batched
+trajectories many times at once; :func:`run_metadata` describes the run for the
+result.
+"""
+
+from __future__ import annotations
+
+import math
+import platform
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ..errors import DimensionError, ParameterError, TrajectoryError
+from ..trajectories import JointTrajectory, ManifoldTrajectory
+from ..types import Controller, FloatArray, RobotLike, Trajectory
+from ..validation import as_vector, positive_scalar, require_attributes
+from ..version import __version__
+from .plant import plant_dynamics
+
+#: Samples of a batched trajectory evaluated at once (see :func:`trajectory_chunk`).
+TRAJECTORY_CHUNK = 4096
+
+
+class SimulationSetup:
+    """Validated arguments and the plant's fast dynamics functions.
+
+    The arguments are those of :func:`~fracpin.simulation.simulator.simulate`.
+
+    Args:
+        robot: The controller's model of the robot.
+        controller: The controller (protocol of :mod:`fracpin.simulation.simulator`).
+        trajectory: Desired trajectory ``t -> (q_d, v_d, a_d)``.
+        duration: Simulated time [s].
+        dt: Control and recording period [s].
+        plant: The simulated robot, or ``None`` for ``robot``.
+        q0: Initial configuration [rad or m], or ``None`` for ``q_d(0)``.
+        v0: Initial velocity [rad/s or m/s], or ``None`` for ``v_d(0)``.
+        substeps: RK4 steps per control period.
+        torque_limits: Saturation of the applied torque [N·m or N], or ``None``.
+        theta_true: True parameters for the result, or ``None`` for the
+            controller's ``theta_true``.
+        max_speed: Velocity norm beyond which the run diverged [rad/s].
+
+    Raises:
+        ParameterError: An argument is missing an attribute or out of range.
+        DimensionError: A size does not match the robot's.
+        TrajectoryError: ``trajectory(0)`` is not a finite triple of the robot's sizes.
+    """
+
+    def __init__(
+        self,
+        robot: RobotLike,
+        controller: Controller,
+        trajectory: Trajectory,
+        duration: float,
+        dt: float,
+        plant: RobotLike | None,
+        q0: ArrayLike | None,
+        v0: ArrayLike | None,
+        substeps: int,
+        torque_limits: ArrayLike | None,
+        theta_true: ArrayLike | None,
+        max_speed: float,
+    ) -> None:
+        require_attributes(robot, "robot", ("nq", "nv", "forward_dynamics", "integrate"))
+        if plant is not None:
+            require_attributes(plant, "plant", ("nq", "nv", "forward_dynamics", "integrate"))
+        require_attributes(controller, "controller", ("update",))
+        self.robot = robot
+        self.plant = robot if plant is None else plant
+        self.dt = positive_scalar(dt, "dt")
+        duration = positive_scalar(duration, "duration")
+        self.nsteps = max(1, round(duration / self.dt))
+        if isinstance(substeps, bool) or not isinstance(substeps, int | np.integer):
+            raise ParameterError(
+                f"substeps must be an integer >= 1, got {substeps!r}",
+                name="substeps", value=substeps, expected="integer >= 1",
+            )  # fmt: skip
+        if substeps < 1:
+            raise ParameterError(
+                f"substeps must be >= 1, got {substeps}",
+                name="substeps", value=substeps, expected=">= 1",
+            )  # fmt: skip
+        self.substeps = int(substeps)
+        self.max_speed = positive_scalar(max_speed, "max_speed")
+        self.nq, self.nv = int(robot.nq), int(robot.nv)
+        if (self.plant.nq, self.plant.nv) != (self.nq, self.nv):
+            raise DimensionError(
+                f"plant has nq, nv = {self.plant.nq}, {self.plant.nv} but robot has"
+                f" {self.nq}, {self.nv}: the plant must have the robot's kinematics",
+                name="plant", expected=(self.nq, self.nv), got=(self.plant.nq, self.plant.nv),
+            )  # fmt: skip
+        ctrl_dt = getattr(controller, "dt", None)
+        if isinstance(ctrl_dt, int | float) and not math.isclose(
+            float(ctrl_dt), self.dt, rel_tol=1e-9
+        ):
+            raise ParameterError(
+                f"the controller was built for dt = {ctrl_dt:g} s but simulate got"
+                f" dt = {self.dt:g} s; build the controller with the simulation's dt",
+                name="dt", value=self.dt, expected=float(ctrl_dt),
+            )  # fmt: skip
+        self.q_d0, self.v_d0, self.a_d0 = _check_trajectory(trajectory, self.nq, self.nv)
+        self.q0 = self.q_d0.copy() if q0 is None else as_vector(q0, self.nq, "q0")
+        self.v0 = self.v_d0.copy() if v0 is None else as_vector(v0, self.nv, "v0")
+        self.limits = _torque_limits(torque_limits, self.nv)
+        if theta_true is None:
+            theta_true = getattr(controller, "theta_true", None)
+        self.theta_true = None if theta_true is None else np.asarray(theta_true, dtype=float)
+        if self.theta_true is not None and not np.all(np.isfinite(self.theta_true)):
+            raise ParameterError(
+                "theta_true must be finite", name="theta_true", value=self.theta_true,
+                expected="finite",
+            )  # fmt: skip
+        self.forward, self.integrate = plant_dynamics(self.plant, self.q0, self.v0)
+
+
+def _check_trajectory(trajectory: Trajectory, nq: int, nv: int) -> tuple[FloatArray, ...]:
+    """Call ``trajectory(0)`` and check the triple it returns."""
+    if not callable(trajectory):
+        raise TrajectoryError(
+            f"trajectory must be a callable t -> (q_d, v_d, a_d), got {type(trajectory).__name__}",
+            name="trajectory",
+        )
+    out = trajectory(0.0)
+    if not isinstance(out, tuple | list) or len(out) != 3:
+        raise TrajectoryError(
+            f"trajectory(0) must return a triple (q_d, v_d, a_d), got {type(out).__name__}",
+            name="trajectory", time=0.0,
+        )  # fmt: skip
+    arrays = []
+    for name, value, size in zip(("q_d", "v_d", "a_d"), out, (nq, nv, nv), strict=True):
+        array = np.asarray(value, dtype=float)
+        if array.shape != (size,):
+            raise TrajectoryError(
+                f"trajectory(0) returned {name} of shape {array.shape}, expected ({size},)",
+                name=name, time=0.0, expected=(size,), got=array.shape,
+            )  # fmt: skip
+        if not np.all(np.isfinite(array)):
+            raise TrajectoryError(
+                f"trajectory(0) returned a non-finite {name}: {array}",
+                name=name, time=0.0, value=array,
+            )  # fmt: skip
+        arrays.append(array)
+    return tuple(arrays)
+
+
+def is_batched(trajectory: Trajectory) -> bool:
+    """Whether ``trajectory`` is one of fracpin's, which take an array of times.
+
+    Args:
+        trajectory: Desired trajectory.
+
+    Returns:
+        ``True`` for a :class:`~fracpin.trajectories.joint_trajectory.JointTrajectory` or
+        :class:`~fracpin.trajectories.joint_trajectory.ManifoldTrajectory`.
+    """
+    return isinstance(trajectory, JointTrajectory | ManifoldTrajectory)
+
+
+def trajectory_chunk(
+    trajectory: Trajectory, times: FloatArray, setup: SimulationSetup
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Evaluate a batched trajectory at ``times``; check shapes and finiteness.
+
+    Args:
+        trajectory: A batched trajectory (see :func:`is_batched`).
+        times: Sample times, shape ``(n,)`` [s].
+        setup: The run's validated arguments (sizes).
+
+    Returns:
+        ``(q_d, v_d, a_d)`` of shapes ``(n, nq)``, ``(n, nv)``, ``(n, nv)``.
+
+    Raises:
+        TrajectoryError: A shape is wrong or a sample is non-finite.
+    """
+    out = trajectory(times)  # type: ignore[arg-type]
+    arrays = tuple(np.asarray(a, dtype=float) for a in out)
+    n = len(times)
+    for name, array, size in zip(
+        ("q_d", "v_d", "a_d"), arrays, (setup.nq, setup.nv, setup.nv), strict=True
+    ):
+        if array.shape != (n, size):
+            raise TrajectoryError(
+                f"trajectory({times[0]:.6g}..{times[-1]:.6g}) returned {name} of shape"
+                f" {array.shape}, expected ({n}, {size})",
+                name=name, time=float(times[0]), expected=(n, size), got=array.shape,
+            )  # fmt: skip
+        bad = ~np.isfinite(array).all(axis=1)
+        if bad.any():
+            when = float(times[int(np.argmax(bad))])
+            raise TrajectoryError(
+                f"trajectory({when:.6g}) returned a non-finite {name}",
+                name=name, time=when, value=array[int(np.argmax(bad))],
+            )  # fmt: skip
+    return arrays[0], arrays[1], arrays[2]
+
+
+def _torque_limits(limits: ArrayLike | None, nv: int) -> FloatArray | None:
+    if limits is None:
+        return None
+    try:
+        array = np.broadcast_to(np.asarray(limits, dtype=float), (nv,)).copy()
+    except (TypeError, ValueError) as exc:
+        raise DimensionError(
+            f"torque_limits must be a scalar or have shape ({nv},),"
+            f" got {np.shape(limits)}",
+            name="torque_limits", expected=(nv,), got=np.shape(limits),
+        ) from exc  # fmt: skip
+    if np.any(np.isnan(array)) or np.any(array <= 0.0):
+        raise ParameterError(
+            f"torque_limits must be > 0 (inf for none), got {array}",
+            name="torque_limits", value=array, expected="> 0",
+        )  # fmt: skip
+    return None if np.all(np.isinf(array)) else array
+
+
+_SETTINGS = ("Lambda", "KD", "Gamma", "lam_f", "alpha", "alphas", "gain", "R", "dt", "dwell")
+
+
+def run_metadata(
+    setup: SimulationSetup, controller: Controller, trajectory: Trajectory, user: dict[str, Any]
+) -> dict[str, Any]:
+    """Describe a run for its result: robot, controller settings, sizes, versions.
+
+    Args:
+        setup: The run's validated arguments.
+        controller: The controller, whose numeric settings are recorded.
+        trajectory: The desired trajectory (recorded as its ``repr``).
+        user: Extra entries, which override the computed ones.
+
+    Returns:
+        The metadata, JSON-able after :func:`~fracpin.simulation.result.to_jsonable`.
+    """
+    settings: dict[str, Any] = {"class": type(controller).__name__}
+    for name in _SETTINGS:
+        value = getattr(controller, name, None)
+        if isinstance(value, int | float | str | np.ndarray | list | tuple):
+            settings[name] = value
+    if len(settings.get("alphas", ())) > 1:
+        settings.pop("alpha", None)  # a bank's order in use changes: see result.alpha
+    versions = {
+        "fracpin": __version__,
+        "numpy": np.__version__,
+        "python": platform.python_version(),
+    }
+    try:
+        import pinocchio as pin
+
+        versions["pinocchio"] = pin.__version__
+    except ImportError:  # pragma: no cover
+        pass
+    names = getattr(getattr(controller, "parametrization", None), "names", None)
+    meta: dict[str, Any] = {
+        "robot": getattr(setup.robot, "name", type(setup.robot).__name__),
+        "joint_names": list(getattr(setup.robot, "joint_names", []) or []),
+        "parameter_names": list(names) if names is not None else [],
+        "plant": getattr(setup.plant, "name", type(setup.plant).__name__),
+        "plant_is_model": setup.plant is setup.robot,
+        "controller": settings,
+        "trajectory": repr(trajectory)[:500],
+        "dt": setup.dt,
+        "duration": setup.nsteps * setup.dt,
+        "steps": setup.nsteps,
+        "substeps": setup.substeps,
+        "integrator": "rk4",
+        "torque_limits": None if setup.limits is None else setup.limits.tolist(),
+        "q0": setup.q0.tolist(),
+        "v0": setup.v0.tolist(),
+        "versions": versions,
+    }
+    meta.update(user)
+    return meta
+
+
+__all__ = [
+    "TRAJECTORY_CHUNK",
+    "SimulationSetup",
+    "is_batched",
+    "run_metadata",
+    "trajectory_chunk",
+]

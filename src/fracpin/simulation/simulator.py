@@ -1,0 +1,237 @@
+r"""Closed-loop simulation: a sampled controller driving a Pinocchio plant.
+
+:func:`simulate` samples the controller every ``dt`` (torque held constant
+between samples, zero-order hold, as on real hardware) and integrates the
+plant's forward dynamics (articulated-body algorithm) with classical
+Runge–Kutta 4 substeps on the joint manifold. It records one row per control
+step in a :class:`~fracpin.simulation.result.SimulationResult`.
+
+A run whose state becomes non-finite or runs away stops at the step where it
+happens with :class:`~fracpin.errors.SimulationDiverged`, which says when,
+how large the state was, and what to change (usually ``dt`` against the
+closed loop's fastest rate :math:`K_D/\lambda_{min}(M)`). Ctrl-C returns the
+result so far, marked ``complete=False``.
+
+Example:
+    >>> ctrl = fp.CompositeAdaptiveController(robot, Lambda=20, KD=300, Gamma=1,
+    ...                                       lam_f=120, alpha=0.8, dt=2e-4)
+    >>> result = fp.simulate(robot, ctrl, traj, duration=10.0, dt=2e-4,
+    ...                      plant=robot.with_parameters(pi_true))
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ..errors import DimensionError, FracpinError, FracpinWarning
+from ..types import Controller, FloatArray, RobotLike, Trajectory
+from .divergence import raise_bad_torque, raise_diverged
+from .plant import make_rk4_step
+from .progress import ProgressArg, ProgressBar
+from .recorder import Recorder
+from .result import SimulationResult
+from .setup import (
+    TRAJECTORY_CHUNK,
+    SimulationSetup,
+    is_batched,
+    run_metadata,
+    trajectory_chunk,
+)
+
+
+def simulate(
+    robot: RobotLike,
+    controller: Controller,
+    trajectory: Trajectory,
+    duration: float,
+    dt: float,
+    plant: RobotLike | None = None,
+    q0: ArrayLike | None = None,
+    v0: ArrayLike | None = None,
+    substeps: int = 1,
+    progress: ProgressArg = None,
+    torque_limits: ArrayLike | None = None,
+    theta_true: ArrayLike | None = None,
+    metadata: Mapping[str, Any] | None = None,
+    max_speed: float = 1e4,
+) -> SimulationResult:
+    r"""Run ``controller`` in closed loop with the forward dynamics of ``plant``.
+
+    At each control time :math:`t_k = k\,dt` (``k = 0 .. N``, ``N = duration/dt``)
+    the controller gets the measured state and the desired one and returns a
+    torque, held until :math:`t_{k+1}`; the plant is integrated over the
+    interval with ``substeps`` RK4 steps, each 4 forward-dynamics calls.
+
+    Args:
+        robot: The controller's model (for the metadata, and the default plant).
+        controller: Object with ``update(t, q, v, q_d, v_d, a_d) -> tau`` and
+            optionally ``reset()``, ``theta``, ``diagnostics``, ``KD``, ``dt``.
+            ``reset()`` is called first, so a run is reproducible.
+        trajectory: Callable ``t -> (q_d, v_d, a_d)`` [rad, rad/s, rad/s²].
+        duration: Simulated time [s]; rounded to a whole number of ``dt``.
+        dt: Control period [s].
+        plant: Robot whose dynamics are simulated (true parameters); default
+            ``robot``. Same kinematics as ``robot``.
+        q0: Initial configuration (nq,); default ``q_d(0)``.
+        v0: Initial velocity (nv,); default ``v_d(0)``.
+        substeps: RK4 steps per control period (>= 1).
+        progress: Progress bar on stderr: ``None`` shows it when stderr is a
+            terminal, ``True``/``False`` force it, a callable receives the
+            fraction done (0 to 1).
+        torque_limits: Saturation [N·m], scalar or (nv,) (``inf`` = none);
+            the saturated torque is the one applied and recorded in ``tau``
+            (the command goes to ``extras["tau_command"]``), and is passed to
+            ``controller.notify_applied_torque(tau)`` when it has that method.
+        theta_true: True parameters in the controller's parametrization, kept
+            in the result (plots, parameter errors); default
+            ``controller.theta_true`` when it has one.
+        metadata: Extra JSON-able entries for the result (seeds, notes...).
+        max_speed: A velocity norm above this [rad/s] counts as divergence.
+
+    Returns:
+        One row per control step (N + 1 rows, ``t = 0 .. N dt``).
+
+    Raises:
+        ParameterError: ``dt``, ``duration``, ``substeps``, limits not valid,
+            or the controller was built for another ``dt``.
+        DimensionError: ``q0``/``v0``/``torque_limits`` or a plant of wrong size.
+        TrajectoryError: The trajectory returns the wrong shape or NaN.
+        SimulationDiverged: The state became non-finite or ran away;
+            ``exc.result`` holds the run up to the last good step.
+    """
+    setup = SimulationSetup(
+        robot, controller, trajectory, duration, dt, plant, q0, v0, substeps, torque_limits,
+        theta_true, max_speed,
+    )  # fmt: skip
+    return _run(setup, controller, trajectory, progress, dict(metadata or {}))
+
+
+def _run(
+    setup: SimulationSetup,
+    controller: Controller,
+    trajectory: Trajectory,
+    progress: ProgressArg,
+    user_meta: dict[str, Any],
+) -> SimulationResult:
+    reset = getattr(controller, "reset", None)
+    if callable(reset):
+        reset()
+    rec = Recorder(setup, controller)
+    meta = run_metadata(setup, controller, trajectory, user_meta)
+    bar = ProgressBar(setup.nsteps, progress)
+    dt, n_sub, nsteps = setup.dt, setup.substeps, setup.nsteps
+    rk4 = make_rk4_step(setup.forward, setup.integrate, setup.nv, dt / n_sub)
+    limits = setup.limits
+    speed2 = setup.max_speed**2
+    has_theta, has_diag = rec.has_theta, hasattr(controller, "diagnostics")
+    notify = getattr(controller, "notify_applied_torque", None)
+    q, v = setup.q0.copy(), setup.v0.copy()
+    q_d: Any = setup.q_d0
+    v_d: Any = setup.v_d0
+    a_d: Any = setup.a_d0
+    t_rec, q_rec, v_rec, qd_rec, vd_rec = rec.t, rec.q, rec.v, rec.q_d, rec.v_d
+    tau_rec, theta_rec, tau_cmd = rec.tau, rec.theta, rec.tau_cmd
+    # fracpin's analytic trajectories evaluate many times at once: do it in chunks
+    chunk = (
+        trajectory_chunk(trajectory, t_rec[:TRAJECTORY_CHUNK], setup)
+        if is_batched(trajectory)
+        else None
+    )
+    chunk_start = 0
+    pairs: list[tuple[str, FloatArray]] = []
+    rows = 0
+    k = 0
+    try:
+        for k in range(nsteps + 1):
+            t = float(t_rec[k])
+            if k:
+                if chunk is None:
+                    q_d, v_d, a_d = trajectory(t)
+                else:
+                    i = k - chunk_start
+                    if i >= len(chunk[0]):
+                        chunk_start, i = k, 0
+                        chunk = trajectory_chunk(trajectory, t_rec[k : k + TRAJECTORY_CHUNK], setup)
+                    q_d, v_d, a_d = chunk[0][i], chunk[1][i], chunk[2][i]
+            tau = np.asarray(controller.update(t, q, v, q_d, v_d, a_d), dtype=float)
+            if k == 0:
+                tau = _check_first_torque(tau, setup.nv)
+                if has_diag:
+                    rec.init_diagnostics(controller.diagnostics)
+                    pairs = [(key, rec.diag[key]) for key in rec.diag_keys]
+            if not tau @ tau < math.inf:
+                raise_bad_torque(setup, controller, trajectory, rec, rows, t, tau, meta)
+            if limits is not None:
+                tau_cmd[k] = tau  # type: ignore[index]
+                tau = np.clip(tau, -limits, limits)
+                if notify is not None:
+                    notify(tau)
+            q_rec[k] = q
+            v_rec[k] = v
+            qd_rec[k] = q_d
+            vd_rec[k] = v_d
+            tau_rec[k] = tau
+            if has_theta:
+                theta_rec[k] = controller.theta
+            if pairs:
+                diagnostics = controller.diagnostics
+                for key, column in pairs:
+                    value = diagnostics.get(key)
+                    if value is not None:
+                        column[k] = value
+            rows = k + 1
+            if k == nsteps:
+                break
+            for _ in range(n_sub):
+                q, v = rk4(q, v, tau)
+            vv = v @ v
+            if not (vv < speed2 and q @ q < math.inf):
+                raise_diverged(setup, controller, rec, rows, (k + 1) * dt, q, v, meta)
+            if bar.enabled and k >= bar.next:
+                bar.update(k, t)
+    except KeyboardInterrupt:
+        bar.close()
+        meta["interrupted_at"] = rows * dt
+        warnings.warn(
+            f"simulation interrupted at t = {rows * dt:.4g} s of {nsteps * dt:.4g} s;"
+            " returning the partial result (complete=False)",
+            FracpinWarning,
+            stacklevel=2,
+        )
+        return rec.result(rows, setup, meta, complete=False)
+    except FracpinError:
+        bar.close()
+        raise
+    except ValueError as exc:  # a row of the wrong shape from the trajectory or controller
+        bar.close()
+        raise _shape_error(exc, k * dt) from exc
+    if bar.enabled:
+        bar.update(nsteps, nsteps * dt)
+        bar.close()
+    return rec.result(rows, setup, meta, complete=True)
+
+
+def _check_first_torque(tau: FloatArray, nv: int) -> FloatArray:
+    if tau.shape != (nv,):
+        raise DimensionError(
+            f"controller.update returned tau of shape {tau.shape}, expected ({nv},)",
+            name="tau", expected=(nv,), got=tau.shape,
+        )  # fmt: skip
+    return tau
+
+
+def _shape_error(exc: ValueError, t: float) -> FracpinError:
+    return DimensionError(
+        f"at t = {t:.6g} s the trajectory or the controller returned an array of another"
+        f" shape than at t = 0 ({exc})",
+        name="trajectory/controller", time=t,
+    )  # fmt: skip
+
+
+__all__ = ["Controller", "RobotLike", "simulate"]

@@ -1,0 +1,256 @@
+"""Tests of fracpin.controllers.composite (eq. 26 with fractional filters)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import fracpin as fp
+from _closed_loop import paper_trajectory, run_closed_loop
+from fracpin.controllers import CompositeAdaptiveController, Controller
+from fracpin.studies import paper
+
+DT = 2e-4
+
+
+def _paper_controller(robot: fp.Robot, **kwargs) -> CompositeAdaptiveController:
+    options = {
+        "alpha": 1.0,
+        "dt": DT,
+        "parametrization": paper.paper_parametrization(robot),
+        "theta0": paper.THETA0,
+        "theta_true": paper.THETA_STAR,
+        **kwargs,
+    }
+    return CompositeAdaptiveController(
+        robot, paper.LAMBDA, paper.KD, paper.GAMMA, paper.LAM_F, **options
+    )
+
+
+def _momentum_and_beta(q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The paper's arm: Y_p theta = M v and Y_b theta = C^T v (analytic, no Pinocchio)."""
+    c2, s2 = math.cos(q[1]), math.sin(q[1])
+    Y_p = paper.paper_regressor(q, np.zeros(2), np.zeros(2), v)
+    w = v[0] * (v[0] + v[1])  # dT/dq2 = -(theta3 s2 - theta4 c2) w
+    Y_b = np.array([[0.0, 0.0, 0.0, 0.0], [0.0, 0.0, -s2 * w, c2 * w]])
+    return Y_p, Y_b
+
+
+@pytest.mark.parametrize("gain", ["constant", "least_squares"])
+def test_alpha_one_equals_independent_first_order_law(gain: str) -> None:
+    """With alpha = 1 the controller gives the numbers of a separate first-order computation."""
+    robot = fp.load_robot("planar_2link")
+    traj = paper_trajectory()
+    ctrl = _paper_controller(robot, gain=gain)
+    run = run_closed_loop(robot, ctrl, traj, 0.5, DT)
+    # Independent re-computation: analytic regressors, hand-written ZOH first-order filter
+    a = math.exp(-paper.LAM_F * DT)
+    P_inv = np.linalg.inv(paper.GAMMA)
+    L, KD = paper.LAMBDA, paper.KD
+    theta = np.zeros(4)
+    W, y = np.zeros((2, 4)), np.zeros(2)
+    previous = None
+    for k, t in enumerate(run.t):
+        q, v = run.q[k], run.v[k]
+        q_d, v_d, a_d = traj(t)
+        e, e_dot = q - q_d, v - v_d
+        s = e_dot + L @ e
+        Y = paper.paper_regressor(q, v, v_d - L @ e, a_d - L @ e_dot)
+        Y_p, Y_b = _momentum_and_beta(q, v)
+        if previous is not None:
+            u = (Y_p - previous[0]) / DT - 0.5 * (Y_b + previous[1])
+            W = a * W + (1 - a) * u
+            y = a * y + (1 - a) * run.tau[k - 1]
+        previous = (Y_p, Y_b)
+        lhs = P_inv + DT * W.T @ W
+        theta = np.linalg.solve(lhs, P_inv @ theta - DT * (Y.T @ s - W.T @ y))
+        if gain == "least_squares":
+            P_inv = lhs
+        tau = Y @ theta - KD @ s
+        np.testing.assert_allclose(run.theta[k], theta, rtol=1e-9, atol=1e-11)
+        np.testing.assert_allclose(run.tau[k], tau, rtol=1e-9, atol=1e-9)
+    assert np.abs(run.theta[-1]).min() > 0.1  # the estimate moved
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("alpha", [1.0, 0.5])
+def test_least_squares_gain_converges_on_the_paper_case(alpha: float) -> None:
+    """Least squares: every theta_i within 1% by 2 s and 0.1% by 10 s; |e| < 1e-3 after 1 s."""
+    robot = fp.load_robot("planar_2link")
+    ctrl = _paper_controller(robot, alpha=alpha, gain="least_squares")
+    run = fp.simulate(robot, ctrl, paper_trajectory(), duration=10.0, dt=DT, progress=False)
+    assert run.complete
+    error = np.abs(run.theta - paper.THETA_STAR) / paper.THETA_STAR
+    assert error[run.t >= 2.0].max() < 0.01
+    assert error[-1].max() < 0.001
+    assert np.abs(run.q - run.q_d)[run.t >= 1.0].max() < 1e-3
+
+
+def _assert_non_increasing(V: np.ndarray) -> None:
+    assert V[0] > 1.0
+    assert np.diff(V).max() <= 1e-6 * V[0]  # discretisation tolerance
+    assert V[-1] < 0.5 * V[0]
+
+
+@pytest.mark.parametrize("alpha", [1.0, 0.6])
+def test_constant_gain_lyapunov_function_does_not_increase(alpha: float) -> None:
+    """With P = Gamma, V = s'Ms/2 + theta~'Gamma^-1 theta~/2 never increases (paper case)."""
+    robot = fp.load_robot("planar_2link")
+    ctrl = _paper_controller(robot, alpha=alpha)
+    run = fp.simulate(robot, ctrl, paper_trajectory(), duration=1.0, dt=DT, progress=False)
+    _assert_non_increasing(run.V)
+
+
+def test_switching_orders_keeps_the_common_lyapunov_function() -> None:
+    """A bank of orders switched online by PE still makes V non-increasing (common V)."""
+    robot = fp.load_robot("planar_2link")
+    alphas = [1.0, 0.7, 0.5]
+    ctrl = _paper_controller(robot, alpha=None, alphas=alphas, dwell_time=0.2)
+    keys = ("V", "alpha", "pe", "order_index")
+    run = run_closed_loop(robot, ctrl, paper_trajectory(), 1.0, DT, substeps=1, keys=keys)
+    used = run.diagnostics["alpha"]
+    assert len(np.unique(used)) >= 2  # it did switch
+    changes = np.flatnonzero(np.diff(used)) + 1
+    assert np.diff(run.t[changes]).min(initial=np.inf) >= 0.2 - 1e-9  # dwell time kept
+    for k in changes:  # each switch picks the best-excited order at that instant
+        assert run.diagnostics["order_index"][k] == np.argmax(run.diagnostics["pe"][k])
+    assert run.diagnostics["pe"].shape == (len(run.t), 3)
+    _assert_non_increasing(run.diagnostics["V"])
+
+
+def test_defaults_base_parameters_and_model_start() -> None:
+    """Default parametrization is the base parameters; theta0=None is the model's own."""
+    robot = fp.load_robot("ur5")
+    ctrl = CompositeAdaptiveController(robot, 5.0, 10.0, 1.0, 50.0, alpha=0.8, dt=1e-3)
+    base = fp.BaseParameters(robot)
+    assert ctrl.dim == base.dim
+    np.testing.assert_allclose(ctrl.theta, base.from_standard(robot.parameters))
+    assert isinstance(ctrl, Controller)
+    std = CompositeAdaptiveController(
+        robot, 5.0, 10.0, 1.0, 50.0, alpha=0.8, dt=1e-3, parametrization="standard"
+    )
+    np.testing.assert_allclose(std.theta, robot.parameters)
+
+
+def test_exact_model_stays_put_and_reset_repeats() -> None:
+    """Started at the true parameters, e_i stays ~0 and theta barely moves; reset repeats a run."""
+    robot = fp.load_robot("planar_2link")
+    ctrl = _paper_controller(robot, alpha=0.7, theta0=None, gain="least_squares")
+    np.testing.assert_allclose(ctrl.theta, paper.THETA_STAR, rtol=1e-12)
+    first = run_closed_loop(robot, ctrl, paper_trajectory(), 0.3, DT, keys=("e_i",))
+    assert np.abs(first.theta - paper.THETA_STAR).max() < 1e-4
+    assert np.abs(first.diagnostics["e_i"]).max() < 1e-3  # |y| ~ 170 N m
+    again = run_closed_loop(robot, ctrl, paper_trajectory(), 0.3, DT)  # calls reset()
+    np.testing.assert_array_equal(again.tau, first.tau)
+
+
+def test_continuous_joints_track() -> None:
+    """On a continuous-joint arm with gravity the composite controller tracks through +-pi."""
+    robot = fp.load_robot("double_pendulum_continuous")
+    ctrl = CompositeAdaptiveController(
+        robot,
+        10.0,
+        5.0,
+        1.0,
+        50.0,
+        alphas=[1.0, 0.6],
+        dt=5e-4,
+        gain="least_squares",
+        theta0=0.8 * fp.BaseParameters(robot).from_standard(robot.parameters),
+    )
+
+    def traj(t: float):
+        angle = (np.pi - 0.3 + 0.6 * np.sin(3.0 * t)) * np.ones(2)
+        return (
+            robot.integrate(robot.neutral(), angle),
+            1.8 * np.cos(3.0 * t) * np.ones(2),
+            (-5.4 * np.sin(3.0 * t) * np.ones(2)),
+        )
+
+    q0, v0, _ = traj(0.0)
+    run = run_closed_loop(robot, ctrl, traj, 2.0, 5e-4, q0=q0, v0=v0)
+    assert np.abs(run.e[run.t > 1.5]).max() < 0.2 * np.abs(run.e).max() + 1e-4
+    assert np.abs(run.e[run.t > 1.5]).max() < 5e-3
+
+
+def test_notify_applied_torque_feeds_the_filters() -> None:
+    """The filtered torque y is built from the torque reported applied, not the command."""
+    robot = fp.load_robot("planar_2link")
+    ctrl = _paper_controller(robot)
+    q, z = np.array([0.1, 0.2]), np.zeros(2)
+    ctrl.update(0.0, q, z, z, z, z)
+    ctrl.notify_applied_torque([5.0, -5.0])
+    ctrl.update(DT, q, z, z, z, z)
+    gain = 1.0 - math.exp(-paper.LAM_F * DT)
+    e_i = ctrl.diagnostics["e_i"]
+    W, _ = ctrl.filtered.update_trusted(q, z, z)  # next step only decays y
+    assert W.shape == (1, 2, 4)
+    np.testing.assert_allclose(-e_i, gain * np.array([5.0, -5.0]), rtol=1e-9)
+
+
+BAD = [
+    ({"Gamma": -np.eye(4)}, "Gamma"),
+    ({"Gamma": np.eye(3)}, "Gamma"),
+    ({"KD": [[300.0, 1.0], [0.0, 300.0]]}, "KD"),
+    ({"Lambda": [1.0, 2.0, 3.0]}, "Lambda"),
+    ({"alpha": 0.0}, "alpha"),
+    ({"alpha": 1.2}, "alpha"),
+    ({"alpha": None, "alphas": [0.5, 2.0]}, "alphas"),
+    ({"alphas": [0.5]}, "alphas"),  # together with alpha
+    ({"dt": 0.0}, "dt"),
+    ({"dt": -1e-3}, "dt"),
+    ({"lam_f": 0.0}, "lam_f"),
+    ({"gain": "kalman"}, "gain"),
+    ({"R": -np.eye(2)}, "R"),
+    ({"theta0": np.zeros(3)}, "theta0"),
+    ({"theta_true": [1.0, np.nan, 0.0, 0.0]}, "theta_true"),
+    ({"parametrization": "physical"}, "parametrization"),
+    ({"forgetting": -1.0, "gain": "least_squares"}, "forgetting"),
+    ({"dwell_time": -1.0}, "dwell_time"),
+]
+
+
+@pytest.mark.parametrize(("change", "name"), BAD)
+def test_bad_arguments_raise_before_the_run(change: dict, name: str) -> None:
+    """Every bad argument raises a FracpinError naming it, at construction."""
+    robot = fp.load_robot("planar_2link")
+    args = {
+        "Lambda": paper.LAMBDA,
+        "KD": paper.KD,
+        "Gamma": paper.GAMMA,
+        "lam_f": paper.LAM_F,
+        "alpha": 1.0,
+        "dt": DT,
+        "parametrization": paper.paper_parametrization(robot),
+        **change,
+    }
+    with pytest.raises(fp.FracpinError) as info:
+        CompositeAdaptiveController(robot, **args)
+    assert info.value.name == name
+
+
+@pytest.mark.parametrize("bad", ["q", "v", "q_d", "v_d", "a_d"])
+def test_nan_in_a_sample_is_named(bad: str) -> None:
+    """NaN in the state or the targets raises NonFiniteError naming it; the state is kept."""
+    robot = fp.load_robot("planar_2link")
+    ctrl = _paper_controller(robot)
+    args = {name: np.zeros(2) for name in ("q", "v", "q_d", "v_d", "a_d")}
+    ctrl.update(0.0, **args)
+    theta = ctrl.theta
+    args[bad] = np.array([np.nan, 0.0])
+    with pytest.raises(fp.NonFiniteError) as info:
+        ctrl.update(DT, **args)
+    assert info.value.name == bad
+    np.testing.assert_array_equal(ctrl.theta, theta)
+
+
+def test_nan_time_is_named() -> None:
+    """A non-finite sample time raises NonFiniteError naming t."""
+    robot = fp.load_robot("planar_2link")
+    ctrl = _paper_controller(robot, alphas=[1.0, 0.5], alpha=None)
+    z = np.zeros(2)
+    with pytest.raises(fp.NonFiniteError) as info:
+        ctrl.update(float("nan"), z, z, z, z, z)
+    assert info.value.name == "t"

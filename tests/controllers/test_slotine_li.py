@@ -1,0 +1,72 @@
+"""Tests of fracpin.controllers.slotine_li (eq. 24)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import fracpin as fp
+from _closed_loop import paper_trajectory
+from fracpin.controllers import Controller, SlotineLiController
+from fracpin.studies import paper
+
+DT = 2e-4
+
+
+def test_tracks_the_paper_trajectory_from_zero_parameters() -> None:
+    """From theta(0) = 0 the tracking error goes to zero and V = s'Ms/2 + ... never increases."""
+    robot = fp.load_robot("planar_2link")
+    ctrl = SlotineLiController(
+        robot,
+        paper.LAMBDA,
+        paper.KD,
+        paper.GAMMA,
+        paper.paper_parametrization(robot),
+        paper.THETA0,
+        dt=DT,
+        theta_true=paper.THETA_STAR,
+    )
+    assert isinstance(ctrl, Controller)
+    run = fp.simulate(robot, ctrl, paper_trajectory(), duration=3.0, dt=DT, progress=False)
+    e = np.abs(run.q - run.q_d)
+    early = e[run.t < 1.0].max()
+    late = e[run.t > 2.0].max()
+    assert early > 1e-3
+    assert late < 0.05 * early
+    V = run.V
+    assert np.diff(V).max() <= 1e-6 * V[0]
+    assert V[-1] < 0.01 * V[0]
+
+
+def test_update_is_one_euler_step_of_the_law() -> None:
+    """theta+ = theta - dt Gamma Y's and tau = Y theta+ - KD s, with base parameters."""
+    robot = fp.load_robot("ur5")
+    rng = np.random.default_rng(5)
+    ctrl = SlotineLiController(robot, 4.0, 6.0, 0.5, dt=1e-3)
+    base = fp.BaseParameters(robot)
+    theta = ctrl.theta
+    np.testing.assert_allclose(theta, base.from_standard(robot.parameters))
+    q, q_d = robot.random_configuration(rng), robot.random_configuration(rng)
+    v, v_d, a_d = (rng.standard_normal(6) for _ in range(3))
+    tau = ctrl.update(0.0, q, v, q_d, v_d, a_d)
+    e = robot.difference(q_d, q)
+    s = v - v_d + 4.0 * e
+    Y = base.project(fp.Regressor(robot).slotine_li(q, v, v_d - 4.0 * e, a_d - 4.0 * (v - v_d)))
+    expected = theta - 1e-3 * 0.5 * Y.T @ s
+    np.testing.assert_allclose(ctrl.theta, expected, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(tau, Y @ expected - 6.0 * s, rtol=1e-10, atol=1e-10)
+    ctrl.reset()
+    np.testing.assert_array_equal(ctrl.theta, theta)
+
+
+@pytest.mark.parametrize(
+    ("change", "name"),
+    [({"Gamma": np.zeros((4, 4))}, "Gamma"), ({"dt": 0.0}, "dt"), ({"theta0": [1.0]}, "theta0")],
+)
+def test_bad_arguments_are_named(change: dict, name: str) -> None:
+    """A singular Gamma, dt <= 0 or a theta0 of the wrong size raise a named FracpinError."""
+    robot = fp.load_robot("planar_2link")
+    args = {"Lambda": 1.0, "KD": 1.0, "Gamma": np.eye(4), "dt": 1e-3, **change}
+    with pytest.raises(fp.FracpinError) as info:
+        SlotineLiController(robot, **args)
+    assert info.value.name == name

@@ -1,0 +1,155 @@
+"""Tests of fracpin.regressors.filtered (acceleration-free W, y)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import signal
+
+import fracpin as fp
+from _closed_loop import paper_trajectory, run_closed_loop
+from fracpin.controllers import ComputedTorqueController
+from fracpin.regressors.filtered import FilteredRegressor
+from fracpin.studies import paper
+
+DT = 2e-4
+ALPHAS = [1.0, 0.8, 0.5]
+
+
+@pytest.fixture(scope="module")
+def paper_run():
+    """The true planar_2link arm tracking eq. (29) for 1 s (q, v, and the held torques)."""
+    robot = fp.load_robot("planar_2link")
+    ctrl = ComputedTorqueController(robot, paper.LAMBDA, paper.KD)
+    return robot, run_closed_loop(robot, ctrl, paper_trajectory(), 1.0, DT)
+
+
+def _replay(fr: FilteredRegressor, run) -> tuple[np.ndarray, np.ndarray]:
+    """Feed the recorded samples; the torque held over [t_{k-1}, t_k] is tau_{k-1}."""
+    Ws, ys = [], []
+    for k in range(len(run.t)):
+        tau_held = run.tau[k - 1] if k else np.zeros_like(run.tau[0])
+        W, y = fr.update(run.q[k], run.v[k], tau_held)
+        Ws.append(W)
+        ys.append(y)
+    return np.array(Ws), np.array(ys)
+
+
+@pytest.mark.parametrize("which", ["paper", "base"])
+def test_identification_residual_with_true_parameters(paper_run, which: str) -> None:
+    """The residual max |W theta* - y| <= 1e-6 max |y| after 0.1 s, for alpha in {1, 0.8, 0.5}."""
+    robot, run = paper_run
+    if which == "paper":
+        par = paper.paper_parametrization(robot)
+        np.testing.assert_allclose(par.from_standard(robot.parameters), paper.THETA_STAR)
+    else:
+        par = fp.BaseParameters(robot)
+    theta = par.from_standard(robot.parameters)
+    fr = FilteredRegressor(robot, par, ALPHAS, paper.LAM_F, DT)
+    W, y = _replay(fr, run)
+    residual = np.einsum("kjnd,d->kjn", W, theta) - y
+    late = run.t > 0.1
+    for j, alpha in enumerate(ALPHAS):
+        scale = np.abs(y[:, j]).max()
+        worst = np.abs(residual[late, j]).max()
+        assert scale > 50.0, alpha  # the torque is not trivially small
+        assert worst <= 1e-6 * scale, (alpha, worst, scale)
+
+
+def test_alpha_one_is_the_first_order_zoh_filter(paper_run) -> None:
+    """For alpha = 1, W and y are scipy's ZOH discretisation of 120/(s + 120) of the held input."""
+    robot, run = paper_run
+    par = fp.BaseParameters(robot)
+    reg = fp.Regressor(robot)
+    fr = FilteredRegressor(robot, par, 1.0, paper.LAM_F, DT)
+    W, y = _replay(fr, run)
+    Yp = par.project(reg.momentum_batch(run.q, run.v))
+    Yb = par.project(reg.beta_batch(run.q, run.v))
+    held = (Yp[1:] - Yp[:-1]) / DT - 0.5 * (Yb[1:] + Yb[:-1])
+    b, a, _ = signal.cont2discrete(([paper.LAM_F], [1.0, paper.LAM_F]), DT, method="zoh")
+    # scipy's ZOH filter answers input n at sample n + 1: output n is our sample n
+    W_ref = signal.lfilter(b.ravel(), a, held, axis=0)
+    y_ref = signal.lfilter(b.ravel(), a, run.tau[:-1], axis=0)
+    np.testing.assert_allclose(W[:-1, 0], W_ref, rtol=1e-9, atol=1e-9 * np.abs(W_ref).max())
+    np.testing.assert_allclose(y[:-1, 0], y_ref, rtol=1e-9, atol=1e-9 * np.abs(y_ref).max())
+    assert not W[0].any()
+    assert not y[0].any()
+
+
+def test_continuous_joints_with_gravity() -> None:
+    """A continuous-joint pendulum under gravity keeps the identity W theta* = y."""
+    robot = fp.load_robot("double_pendulum_continuous")
+    assert robot.nq > robot.nv
+    rng = np.random.default_rng(7)
+    ctrl = ComputedTorqueController(robot, 10.0, 5.0)
+    amplitude = 0.5 + rng.random(robot.nv)
+
+    def traj(t: float):
+        angle = np.pi - 0.3 + amplitude * np.sin(3.0 * t)  # swings through +-pi
+        q = robot.integrate(robot.neutral(), angle)
+        return q, 3.0 * amplitude * np.cos(3.0 * t), -9.0 * amplitude * np.sin(3.0 * t)
+
+    q0 = traj(0.0)[0]
+    run = run_closed_loop(robot, ctrl, traj, 0.4, 2e-4, q0=q0, v0=traj(0.0)[1])
+    par = fp.BaseParameters(robot)
+    fr = FilteredRegressor(robot, par, [1.0, 0.6], 50.0, 2e-4)
+    W, y = _replay(fr, run)
+    residual = np.einsum("kjnd,d->kjn", W, par.from_standard(robot.parameters)) - y
+    assert np.abs(residual).max() <= 1e-6 * np.abs(y).max()
+
+
+def test_shapes_and_reset() -> None:
+    """The update returns (n_orders, nv, dim) and (n_orders, nv); reset restarts at rest."""
+    robot = fp.load_robot("panda")
+    rng = np.random.default_rng(0)
+    fr = FilteredRegressor(robot, None, [1.0, 0.7, 0.4], 50.0, 1e-3)
+    q, v, tau = robot.random_configuration(rng), rng.standard_normal(7), rng.standard_normal(7)
+    first = fr.update(q, v, tau)
+    second = fr.update(q + 1e-3 * v, v, tau)
+    assert second[0].shape == (3, 7, fr.dim)
+    assert second[1].shape == (3, 7)
+    assert not first[0].any()
+    assert np.abs(second[1]).max() > 0.0
+    fr.reset()
+    again = (fr.update(q, v, tau), fr.update(q + 1e-3 * v, v, tau))
+    np.testing.assert_array_equal(again[1][0], second[0])
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"alphas": 1.5}, "alphas"),
+        ({"alphas": []}, "alphas"),
+        ({"alphas": [1.0, 0.0]}, "alphas"),
+        ({"lam": -1.0}, "lam"),
+        ({"dt": 0.0}, "dt"),
+    ],
+)
+def test_bad_construction_is_named(kwargs: dict, name: str) -> None:
+    """Orders outside (0, 1], lam <= 0 or dt <= 0 raise a FracpinError naming the argument."""
+    robot = fp.load_robot("planar_2link")
+    args = {"alphas": 1.0, "lam": 120.0, "dt": 1e-3, **kwargs}
+    with pytest.raises(fp.FracpinError) as info:
+        FilteredRegressor(robot, None, args["alphas"], args["lam"], args["dt"])
+    assert info.value.name == name
+
+
+@pytest.mark.parametrize("bad", ["q", "v", "tau_applied"])
+def test_nan_sample_is_named(bad: str) -> None:
+    """NaN in q, v or the applied torque raises NonFiniteError naming it."""
+    robot = fp.load_robot("planar_2link")
+    fr = FilteredRegressor(robot, None, 1.0, 120.0, 1e-3)
+    args = {"q": np.zeros(2), "v": np.zeros(2), "tau_applied": np.zeros(2)}
+    args[bad] = np.array([np.nan, 0.0])
+    with pytest.raises(fp.NonFiniteError) as info:
+        fr.update(**args)
+    assert info.value.name == bad
+
+
+@pytest.mark.parametrize(("robot", "parametrization"), [("planar_2link", None), (None, "typo")])
+def test_not_a_robot_or_parametrization_is_named(robot, parametrization) -> None:
+    """A robot name instead of a Robot, or an unknown parametrization, raise ParameterError."""
+    real = fp.load_robot("planar_2link")
+    with pytest.raises(fp.ParameterError) as info:
+        FilteredRegressor(robot or real, parametrization, 1.0, 120.0, 1e-3)
+    assert info.value.name == ("robot" if robot else "parametrization")
