@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import fracpin as fp
-from fracpin.cli.simulate import prepare, summarize
+from fracpin.studies.experiment import prepare, summarize
 
 DURATION = 20.0
 DT = 1e-3

@@ -8,16 +8,16 @@ import pytest
 import umsgpack
 
 import fracpin as fp
-from fracpin.viz.html import Recorder, html_commands, write_html
+from fracpin.viz.html import CommandRecorder, html_commands, write_html
 
 
-def _record(recorder: Recorder, **data: object) -> None:
+def _record(recorder: CommandRecorder, **data: object) -> None:
     recorder.record(data, umsgpack.packb(data))
 
 
 def test_replay_order_and_latest_command_per_node(tmp_path: Path) -> None:
     """Objects, then properties, transforms, animation; one (the latest) per node and kind."""
-    recorder = Recorder()
+    recorder = CommandRecorder()
     _record(recorder, type="set_animation", path="", animations=[])
     _record(recorder, type="set_transform", path="/a", matrix=[1])
     _record(recorder, type="set_object", path="/a/p", object={"n": 1})
@@ -37,7 +37,7 @@ def test_replay_order_and_latest_command_per_node(tmp_path: Path) -> None:
 
 def test_delete_and_new_object_forget_old_commands() -> None:
     """Deleting a node drops its subtree; a new object drops the node's old properties."""
-    recorder = Recorder()
+    recorder = CommandRecorder()
     _record(recorder, type="set_object", path="/a/p", object={})
     _record(recorder, type="set_property", path="/a/p", property="visible", value=False)
     _record(recorder, type="set_object", path="/a/p", object={"new": True})

@@ -8,9 +8,9 @@ and it adapts the base parameters. The desired motion is, by default, a
 Fourier excitation optimised for the robot's base regressor within its URDF
 limits (:func:`fracpin.identification.excitation.optimize_excitation`).
 
-The set-up and scoring of the run (:func:`prepare`, :func:`summarize`,
-:func:`held_out_torque_error`, :func:`damping_gain`, :class:`Setup`) live in
-:mod:`fracpin.studies.experiment` and are re-exported here.
+The set-up and scoring of the run (:func:`~fracpin.studies.experiment.prepare`,
+:func:`~fracpin.studies.experiment.summarize`) live in
+:mod:`fracpin.studies.experiment`; this module parses and prints only.
 """
 
 from __future__ import annotations
@@ -30,20 +30,15 @@ from ..files import write_text
 from ..robots.catalog import load_robot
 from ..robots.robot import Robot
 from ..simulation.simulator import simulate
-from ..studies.experiment import Setup, damping_gain, held_out_torque_error, prepare, summarize
+from ..studies.experiment import prepare, summarize
 from ..validation import positive_scalar
 from ..viz import figures as plots
 
 __all__ = [
     "EXAMPLES",
-    "Setup",
     "add_parser",
-    "damping_gain",
-    "held_out_torque_error",
-    "prepare",
     "resolve_robot",
     "run",
-    "summarize",
     "write_figures",
 ]
 

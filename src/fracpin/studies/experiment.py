@@ -8,7 +8,7 @@ and it adapts the base parameters. The desired motion is, by default, a
 Fourier excitation optimised for the robot's base regressor within its URDF
 limits (:func:`fracpin.identification.excitation.optimize_excitation`).
 
-:func:`prepare` builds the run (:class:`Setup`), :func:`summarize` scores it
+:func:`prepare` builds the run (:class:`Experiment`), :func:`summarize` scores it
 (:func:`held_out_torque_error`). ``fracpin simulate`` and the tests use them,
 so that the command and the checks run the same setup.
 
@@ -34,11 +34,11 @@ from ..robots.robot import Robot
 from ..trajectories import Cosine, FourierSeries, JointLimits, ManifoldTrajectory, sample
 from ..validation import check_choice, check_order, positive_scalar
 
-__all__ = ["Setup", "damping_gain", "held_out_torque_error", "prepare", "summarize"]
+__all__ = ["Experiment", "damping_gain", "held_out_torque_error", "prepare", "summarize"]
 
 
 @dataclass
-class Setup:
+class Experiment:
     """Everything a run needs: plant, model, controller, trajectory and the truth.
 
     Attributes:
@@ -93,7 +93,7 @@ def prepare(
     lam_f: float = 50.0,
     prior: float = 10.0,
     forgetting: float = 2.0,
-) -> Setup:
+) -> Experiment:
     r"""Build a run: wrong model, excitation, gains and controller.
 
     Gains scale with the robot: :math:`K_D` from :func:`damping_gain` (the
@@ -180,7 +180,7 @@ def prepare(
         forgetting=forgetting,
         base_parameters=int(base.dim),
     )
-    return Setup(plant, model, controller, traj, theta_true, theta0, q0, info)
+    return Experiment(plant, model, controller, traj, theta_true, theta0, q0, info)
 
 
 def damping_gain(model: Robot, trajectory: Any, bandwidth: float, period: float) -> np.ndarray:
@@ -243,7 +243,7 @@ def held_out_torque_error(
     return float(np.sqrt(np.mean((tau_hat - tau_true) ** 2) / np.mean(tau_true**2)))
 
 
-def summarize(setup: Setup, result: Any, settle: float = 2.0) -> dict[str, Any]:
+def summarize(setup: Experiment, result: Any, settle: float = 2.0) -> dict[str, Any]:
     """Final parameter error, torque error on a held-out motion, tracking RMS after ``settle``."""
     theta = np.asarray(result.theta[-1], dtype=float)
     err = float(np.linalg.norm(theta - setup.theta_true) / np.linalg.norm(setup.theta_true))

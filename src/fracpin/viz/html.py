@@ -1,7 +1,7 @@
 """One self-contained HTML file from recorded meshcat commands, and back.
 
 The file inlines meshcat's viewer script (``meshcat/viewer/dist/main.min.js``)
-and the scene: every command a :class:`Recorder` kept (objects, properties,
+and the scene: every command a :class:`CommandRecorder` kept (objects, properties,
 transforms, the animation last), each prefixed by its length, the whole
 gzip-compressed and base64-encoded. The page decompresses it with the
 browser's ``DecompressionStream`` and replays it, with no server and no
@@ -27,7 +27,7 @@ from ..files import atomic_write
 VIEWER_JS = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
 
 
-class Recorder:
+class CommandRecorder:
     """The last meshcat command sent to each node, in the order an export replays them."""
 
     _ORDER = ("set_object", "set_property", "set_transform", "set_animation")

@@ -41,7 +41,7 @@ from meshcat.path import Path as NodePath
 from ..errors import DimensionError, FracpinWarning, ParameterError, ViewerError
 from ..validation import as_array, as_vector, positive_scalar
 from .geometry import Node, robot_nodes
-from .html import Recorder, html_commands, write_html
+from .html import CommandRecorder, html_commands, write_html
 from .server import LOOPBACK, Connection, MeshcatServer, shutdown
 
 __all__ = ["LOOPBACK", "MeshcatViewer", "html_commands"]
@@ -107,7 +107,7 @@ class MeshcatViewer:
         self.model: pin.Model = model
         self._data = self.model.createData()
         self.timeout = positive_scalar(timeout, "timeout")
-        self._recorder = Recorder()
+        self._recorder = CommandRecorder()
         self._server: MeshcatServer | None = None
         self._connection: Connection | None = None
         if zmq_url is not None:
