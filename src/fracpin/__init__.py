@@ -121,6 +121,9 @@ _EXPORTS: dict[str, str] = {
     "CompositeAdaptiveController": "controllers",
     "simulate": "simulation.simulator",
     "SimulationResult": "simulation.result",
+    "WindowStatistics": "simulation.statistics",
+    "window_statistics": "simulation.statistics",
+    "parameter_error_statistics": "simulation.statistics",
     "optimize_excitation": "identification.excitation",
 }
 
@@ -170,6 +173,7 @@ __all__ = [
     "UnknownRobotError",
     "UnsupportedRobotError",
     "ViewerError",
+    "WindowStatistics",
     "__version__",
     "available_robots",
     "chain_robot",
@@ -182,6 +186,7 @@ __all__ = [
     "load_robot",
     "optimize_excitation",
     "paper",
+    "parameter_error_statistics",
     "physical_parameters",
     "plots",
     "regressors",
@@ -192,6 +197,7 @@ __all__ = [
     "trajectories",
     "types",
     "viz",
+    "window_statistics",
 ]
 
 
