@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+import scipy.linalg
 
 import fracpin as fp
 from _closed_loop import paper_trajectory, run_closed_loop
@@ -40,10 +41,10 @@ def _momentum_and_beta(q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.nda
 
 @pytest.mark.parametrize("gain", ["constant", "least_squares"])
 def test_alpha_one_equals_independent_first_order_law(gain: str) -> None:
-    """With alpha = 1 the controller gives the numbers of a separate first-order computation."""
+    """With alpha = 1, no prefilter, implicit Euler: the numbers of a separate computation."""
     robot = fp.load_robot("planar_2link")
     traj = paper_trajectory()
-    ctrl = _paper_controller(robot, gain=gain)
+    ctrl = _paper_controller(robot, gain=gain, prefilter=None, integration="implicit_euler")
     run = run_closed_loop(robot, ctrl, traj, 0.5, DT)
     # Independent re-computation: analytic regressors, hand-written ZOH first-order filter
     a = math.exp(-paper.LAM_F * DT)
@@ -72,6 +73,54 @@ def test_alpha_one_equals_independent_first_order_law(gain: str) -> None:
         np.testing.assert_allclose(run.theta[k], theta, rtol=1e-9, atol=1e-11)
         np.testing.assert_allclose(run.tau[k], tau, rtol=1e-9, atol=1e-9)
     assert np.abs(run.theta[-1]).min() > 0.1  # the estimate moved
+
+
+def test_default_path_equals_independent_prefiltered_midpoint_law() -> None:
+    """Default (prefilter, midpoint): theta_k from expm of the frozen-midpoint law, by hand."""
+    robot = fp.load_robot("planar_2link")
+    traj = paper_trajectory()
+    ctrl = _paper_controller(robot)
+    run = run_closed_loop(robot, ctrl, traj, 0.2, DT)
+    a = math.exp(-paper.LAM_F * DT)
+    h = paper.LAM_F * DT  # the prefilter's corner defaults to lam_f
+    p = math.exp(-h)
+    b0, b1 = (1 - p) / h - p, 1 - (1 - p) / h
+    L, KD, G = paper.LAMBDA, paper.KD, paper.GAMMA
+    theta = np.zeros(4)
+    H = np.zeros((2, 5))  # fractional (here first-order) filter state: [W | y]
+    x1, x2, u1, u2 = (np.zeros((2, 5)) for _ in range(4))  # the two prefilter sections
+    previous, data = None, None
+    for k, t in enumerate(run.t):
+        q, v = run.q[k], run.v[k]
+        q_d, v_d, a_d = traj(t)
+        e, e_dot = q - q_d, v - v_d
+        s = e_dot + L @ e
+        Y = paper.paper_regressor(q, v, v_d - L @ e, a_d - L @ e_dot)
+        Y_p, Y_b = _momentum_and_beta(q, v)
+        if previous is not None:
+            u = np.column_stack([(Y_p - previous[0]) / DT - 0.5 * (Y_b + previous[1]),
+                                 run.tau[k - 1]])  # fmt: skip
+            H = a * H + (1 - a) * u
+            x1 = p * x1 + b0 * u1 + b1 * H
+            u1 = H.copy()
+            x2 = p * x2 + b0 * u2 + b1 * x1
+            u2 = x1.copy()
+        else:
+            H, x1, x2, u1, u2 = (np.zeros((2, 5)) for _ in range(5))
+        previous = (Y_p, Y_b)
+        W, y = x2[:, :4], x2[:, 4]
+        current = (W, y, Y.T @ s)
+        if data is not None:
+            Wm, ym, bm = (0.5 * (c + d) for c, d in zip(current, data, strict=True))
+            M = np.zeros((5, 5))  # d/dt [theta; 1] = [[-G Wm'Wm, G (Wm'ym - bm)], [0, 0]]
+            M[:4, :4] = -G @ Wm.T @ Wm
+            M[:4, 4] = G @ (Wm.T @ ym - bm)
+            theta = (scipy.linalg.expm(DT * M) @ np.append(theta, 1.0))[:4]
+        data = current
+        tau = Y @ theta - KD @ s
+        np.testing.assert_allclose(run.theta[k], theta, rtol=1e-8, atol=1e-10)
+        np.testing.assert_allclose(run.tau[k], tau, rtol=1e-8, atol=1e-8)
+    assert np.abs(run.theta[-1]).min() > 0.01  # the estimate moved
 
 
 @pytest.mark.slow
@@ -107,7 +156,9 @@ def test_switching_orders_keeps_the_common_lyapunov_function() -> None:
     """A bank of orders switched online by PE still makes V non-increasing (common V)."""
     robot = fp.load_robot("planar_2link")
     alphas = [1.0, 0.7, 0.5]
-    ctrl = _paper_controller(robot, alpha=None, alphas=alphas, dwell_time=0.2)
+    ctrl = _paper_controller(
+        robot, alpha=None, alphas=alphas, dwell_time=0.2, order_criterion="excitation"
+    )
     keys = ("V", "alpha", "pe", "order_index")
     run = run_closed_loop(robot, ctrl, paper_trajectory(), 1.0, DT, substeps=1, keys=keys)
     used = run.diagnostics["alpha"]

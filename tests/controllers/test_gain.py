@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import scipy.linalg
+from scipy.integrate import solve_ivp
 
 import fracpin as fp
 from fracpin.controllers import AdaptationGain
@@ -23,7 +25,7 @@ def test_step_solves_the_implicit_equation(kind: str, weighted: bool, diagonal: 
     Gamma = np.diag(1.0 + rng.random(5)) if diagonal else _spd(rng, 5)
     R = _spd(rng, 3) if weighted else np.eye(3)
     dt = 1e-2
-    gain = AdaptationGain(Gamma, kind, dt, R=R if weighted else None)
+    gain = AdaptationGain(Gamma, kind, dt, R=R if weighted else None, integration="implicit_euler")
     W = 10.0 * rng.standard_normal((3, 5))
     theta, Yts, y = rng.standard_normal(5), rng.standard_normal(5), rng.standard_normal(3)
     new = gain.step(theta, Yts, W, y)
@@ -46,18 +48,59 @@ def test_stable_for_any_gain() -> None:
 
 
 def test_least_squares_information_accumulates() -> None:
-    """Without forgetting, P^-1 grows by dt W'W each step from Gamma^-1."""
+    """Without forgetting, P^-1 grows by dt Wm'Wm each step (Wm: midpoint W) from Gamma^-1."""
     rng = np.random.default_rng(3)
     Gamma = _spd(rng, 3)
     gain = AdaptationGain(Gamma, "least_squares", 0.01)
     total = np.linalg.inv(Gamma)
+    previous = None
     for _ in range(4):
         W = rng.standard_normal((2, 3))
         gain.step(np.zeros(3), np.zeros(3), W, np.zeros(2))
-        total = total + 0.01 * W.T @ W
+        if previous is not None:
+            Wm = 0.5 * (W + previous)
+            total = total + 0.01 * Wm.T @ Wm
+        previous = W
     np.testing.assert_allclose(gain.P_inv, total, rtol=1e-12)
     gain.reset()
     np.testing.assert_allclose(gain.P_inv, np.linalg.inv(Gamma), rtol=1e-12)
+
+
+@pytest.mark.parametrize("kind", ["constant", "least_squares"])
+@pytest.mark.parametrize("weighted", [False, True])
+def test_midpoint_step_is_the_exact_flow_of_the_frozen_law(kind: str, weighted: bool) -> None:
+    """Constant gain: theta_k = expm of the law frozen at midpoint data; LS: P^-1 theta exact."""
+    rng = np.random.default_rng(4)
+    Gamma, R, dt = _spd(rng, 5), (_spd(rng, 3) if weighted else np.eye(3)), 0.05
+    gain = AdaptationGain(Gamma, kind, dt, R=R if weighted else None)
+    first = (rng.standard_normal((3, 5)), rng.standard_normal(3), rng.standard_normal(5))
+    second = (rng.standard_normal((3, 5)), rng.standard_normal(3), rng.standard_normal(5))
+    theta = rng.standard_normal(5)
+    np.testing.assert_array_equal(gain.step(theta, first[2], first[0], first[1]), theta)
+    new = gain.step(theta, second[2], second[0], second[1])
+    Wm, ym, bm = (0.5 * (a + b) for a, b in zip(first, second, strict=True))
+    if kind == "constant":
+        M = np.zeros((6, 6))
+        M[:5, :5] = -Gamma @ Wm.T @ R @ Wm
+        M[:5, 5] = Gamma @ (Wm.T @ R @ ym - bm)
+        expected = (scipy.linalg.expm(dt * M) @ np.append(theta, 1.0))[:5]
+    else:
+        info = np.linalg.inv(Gamma) + dt * Wm.T @ R @ Wm
+        expected = np.linalg.solve(info, np.linalg.inv(Gamma) @ theta + dt * (Wm.T @ R @ ym - bm))
+    np.testing.assert_allclose(new, expected, rtol=1e-9, atol=1e-12)
+
+
+def test_midpoint_is_stable_and_exact_for_huge_gain_and_dt() -> None:
+    """Dt * Gamma * W'W = 1e10: the step lands on theta* (no overshoot, no blow-up)."""
+    rng = np.random.default_rng(5)
+    W = rng.standard_normal((4, 4))
+    theta_star = rng.standard_normal(4)
+    gain = AdaptationGain(1e9 * np.eye(4), "constant", 1.0)
+    theta = np.zeros(4)
+    for _ in range(3):
+        theta = gain.step(theta, np.zeros(4), W, W @ theta_star)
+        assert np.all(np.isfinite(theta))
+    np.testing.assert_allclose(theta, theta_star, atol=1e-8)
 
 
 def test_forgetting_keeps_trace_bounded_and_recovers_gain() -> None:
@@ -88,3 +131,46 @@ def test_bad_arguments_are_named(args: tuple, kwargs: dict, name: str) -> None:
     with pytest.raises(fp.FracpinError) as info:
         AdaptationGain(*args, **kwargs)
     assert info.value.name == name
+
+
+THETA_STAR = np.array([1.0, -0.5, 2.0, 0.3])
+GAMMA = np.diag([40.0, 10.0, 25.0, 5.0])
+
+
+def _data(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A rank-2 W whose row space turns, y = W theta*, and a tracking term b(t)."""
+    W = np.array(
+        [[np.cos(3 * t), np.sin(3 * t), 1.0, 0.2 * t], [np.sin(5 * t), 1.0, np.cos(2 * t), 1.0]]
+    )
+    b = 0.3 * np.array([np.sin(7 * t), np.cos(4 * t), 0.1, np.sin(t)])
+    return W, W @ THETA_STAR, b
+
+
+def _continuous(t_end: float) -> np.ndarray:
+    def rate(t: float, theta: np.ndarray) -> np.ndarray:
+        W, y, b = _data(t)
+        return -GAMMA @ (b + W.T @ (W @ theta - y))
+
+    sol = solve_ivp(rate, (0.0, t_end), np.zeros(4), method="DOP853", rtol=1e-12, atol=1e-12)
+    return sol.y[:, -1]
+
+
+def _discrete(dt: float, t_end: float, integration: str) -> np.ndarray:
+    gain = AdaptationGain(GAMMA, "constant", dt, integration=integration)
+    theta = np.zeros(4)
+    n = round(t_end / dt)
+    W, y, b = _data(0.0)
+    theta = gain.step(theta, b, W, y)  # midpoint: the first sample only keeps its data
+    for k in range(1, n + 1):
+        W, y, b = _data(k * dt)
+        theta = gain.step(theta, b, W, y)
+    return theta
+
+
+@pytest.mark.parametrize(("integration", "order"), [("midpoint", 2.0), ("implicit_euler", 1.0)])
+def test_global_error_order(integration: str, order: float) -> None:
+    """Halving dt divides the error at t = 2 s by ~4 (midpoint) or ~2 (implicit Euler)."""
+    reference = _continuous(2.0)
+    errors = [np.linalg.norm(_discrete(dt, 2.0, integration) - reference) for dt in (4e-3, 2e-3)]
+    measured = np.log2(errors[0] / errors[1])
+    assert measured == pytest.approx(order, abs=0.25), errors

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 import pytest
 from scipy import signal
@@ -61,7 +63,7 @@ def test_alpha_one_is_the_first_order_zoh_filter(paper_run) -> None:
     robot, run = paper_run
     par = fp.BaseParameters(robot)
     reg = fp.Regressor(robot)
-    fr = FilteredRegressor(robot, par, 1.0, paper.LAM_F, DT)
+    fr = FilteredRegressor(robot, par, 1.0, paper.LAM_F, DT, prefilter=None)
     W, y = _replay(fr, run)
     Yp = par.project(reg.momentum_batch(run.q, run.v))
     Yb = par.project(reg.beta_batch(run.q, run.v))
@@ -153,3 +155,47 @@ def test_not_a_robot_or_parametrization_is_named(robot, parametrization) -> None
     with pytest.raises(fp.ParameterError) as info:
         FilteredRegressor(robot or real, parametrization, 1.0, 120.0, 1e-3)
     assert info.value.name == ("robot" if robot else "parametrization")
+
+
+@pytest.fixture(scope="module")
+def ur5_run():
+    """UR5 tracking a cosine under computed torque for 3 s at 1 kHz (true q, v, held torques)."""
+    robot = fp.load_robot("ur5")
+    ctrl = ComputedTorqueController(robot, 20.0 * np.eye(6), 200.0 * np.eye(6))
+    traj = fp.trajectories.Cosine(0.3 * np.ones(6), 0.5, offset=np.zeros(6))
+    return robot, run_closed_loop(robot, ctrl, traj, 3.0, 1e-3, substeps=1)
+
+
+def _residual(robot, run, alphas, prefilter, noise_v: float) -> np.ndarray:
+    """RMS |W theta* - y| / RMS |y| after 0.6 s for each order, velocity noise added (seeded)."""
+    par = fp.BaseParameters(robot)
+    theta = par.from_standard(robot.parameters)
+    noisy = copy.copy(run)
+    noisy.v = run.v + noise_v * np.random.default_rng(0).standard_normal(run.v.shape)
+    fr = FilteredRegressor(robot, par, alphas, 50.0, 1e-3, prefilter=prefilter)
+    W, y = _replay(fr, noisy)
+    late = run.t > 0.6
+    residual = np.einsum("kjnd,d->kjn", W, theta)[late] - y[late]
+    return np.sqrt((residual**2).sum(axis=(0, 2)) / (y[late] ** 2).sum(axis=(0, 2)))
+
+
+UR5_ORDERS = [1.0, 0.9, 0.7, 0.5, 0.3]
+
+
+def test_prefilter_keeps_noise_free_identity(ur5_run) -> None:
+    """Noise-free, W theta* = y is as exact with the prefilter as without (UR5, 1 kHz)."""
+    robot, run = ur5_run
+    with_l = _residual(robot, run, UR5_ORDERS, "auto", 0.0)
+    without = _residual(robot, run, UR5_ORDERS, None, 0.0)
+    assert with_l.max() < 1e-5
+    assert np.all(with_l <= 1.5 * without)
+
+
+def test_prefilter_bounds_velocity_noise_of_every_order(ur5_run) -> None:
+    """Velocity noise 1e-3 rad/s: with L each order's residual <= 2x alpha = 1's (without >10x)."""
+    robot, run = ur5_run
+    with_l = _residual(robot, run, UR5_ORDERS, "auto", 1e-3)
+    without = _residual(robot, run, UR5_ORDERS, None, 1e-3)
+    assert np.all(with_l <= 2.0 * with_l[0]), with_l
+    assert without[-1] > 10.0 * without[0], without
+    assert with_l[0] < 0.2 * without[0]  # alpha = 1 gains too

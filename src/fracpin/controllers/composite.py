@@ -34,6 +34,26 @@ signal :math:`j(t)` (in particular the PE-driven one of
 :math:`\dot V = -s^T K_D s - \tfrac12 e_i^T R e_i` (no forgetting), again for
 every :math:`j`. The dwell time is not needed for stability; it only avoids
 chattering between orders of nearly equal excitation.
+
+What the implementation adds, and where it stands with respect to this
+argument. (1) The prefilter :math:`L` of
+:class:`~fracpin.regressors.filtered.FilteredRegressor` is applied to both
+sides, so :math:`W_j\theta^* = y_j` and the argument are unchanged. (2) The
+law is integrated by the midpoint scheme of
+:class:`~fracpin.controllers.gain.AdaptationGain`: each step is the exact flow
+of the continuous law for the data frozen at the period's midpoint, whose
+average still satisfies :math:`\bar W\theta^* = \bar y`, so the
+identification part contracts :math:`\tilde\theta^T\Gamma^{-1}\tilde\theta`
+for every gain and ``dt``. (3) The order is chosen by excitation against
+the residual each order carries (:class:`~fracpin.controllers.order_selection.OrderSelector`),
+a switching signal like any other. (4) Under sensor noise the regressor is
+noisy while ``y`` (the applied torque) is exact: least squares is then an
+errors-in-variables problem, biased however long it runs. Instrumental
+variables (Gautier's IDIM-IV: the regressor of the desired motion as the
+instrument) remove that bias offline, but the law
+:math:`\dot{\hat\theta} = -P Z^T(W\hat\theta - y)` has :math:`Z^T W` not
+symmetric, so :math:`\dot V` loses its sign: it is not used online (the
+prefilter, which lowers the noise bandwidth, is).
 """
 
 from __future__ import annotations
@@ -79,6 +99,12 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
         dwell_time: Shortest time between two changes of order [s].
         pe_forgetting: Forgetting rate of the PE information matrices [1/s].
         filter_options: Extra keyword arguments for the :class:`~fracpin.fractional.FilterBank`.
+        prefilter: Corner of the prefilter of ``W`` and ``y`` [rad/s]: ``"auto"``
+            (:math:`\lambda_f`), a value, or ``None`` (the paper's filter alone).
+        order_criterion: How the bank's order is chosen: ``"noise"`` (excitation
+            against the residual each order carries) or ``"excitation"`` (raw PE).
+        integration: Adaptation step: ``"midpoint"`` (second order) or
+            ``"implicit_euler"`` (first order).
 
     Example:
         >>> ctrl = CompositeAdaptiveController(
@@ -109,6 +135,9 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
         dwell_time: float = 0.5,
         pe_forgetting: float = 1.0,
         filter_options: Mapping[str, Any] | None = None,
+        prefilter: float | str | None = "auto",
+        order_criterion: str = "noise",
+        integration: str = "midpoint",
     ) -> None:
         super().__init__(
             robot,
@@ -142,6 +171,7 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
             R=None if self._R_is_identity else self.R,
             forgetting=forgetting,
             gain_bound=gain_bound,
+            integration=integration,
         )
         self.gain = gain
         self.filtered = FilteredRegressor(
@@ -152,6 +182,7 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
             self.dt,
             regressor=self.regressor,
             filter_options=filter_options,
+            prefilter=prefilter,
         )
         self.alphas = list(self.filtered.alphas)
         self.selector = OrderSelector(
@@ -160,6 +191,7 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
             self.dt,
             dwell_time=dwell_time,
             pe_forgetting=pe_forgetting,
+            criterion=order_criterion,
         )
         self._tau_applied = np.zeros(self.nv)
 
@@ -216,7 +248,10 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
         ref = self.surface(q, v, q_d, v_d, a_d)
         Y = self.sl_regressor(ref)
         W_all, y_all = self.filtered.update_trusted(ref.q, ref.v, self._tau_applied)
-        index = self.selector.update(t, W_all)
+        residual = None
+        if len(self.alphas) > 1 and self.selector.criterion == "noise":
+            residual = np.einsum("jnd,d->jn", W_all, self._theta) - y_all  # a priori
+        index = self.selector.update(t, W_all, residual)
         W = W_all[index]
         y = y_all[index]
         theta = self.adaptation.step(self._theta, Y.T @ ref.s, W, y)

@@ -29,6 +29,17 @@ hold: on the paper's case about :math:`10^{-8}` of :math:`|y|` at
 Only regressors of the configuration are differenced, never ``q`` itself, so
 continuous joints (cos/sin coordinates) need no special care.
 
+Prefilter. For :math:`\alpha < 1`, :math:`s\,H(s)` grows like
+:math:`s^{1-\alpha}` (improper), so differencing the momentum amplifies
+sensor noise the more the smaller the order. A strictly proper low-pass
+:math:`L(s) = (\omega_c/(s+\omega_c))^2` (:class:`~fracpin.fractional.prefilter.Prefilter`)
+is applied to *both* the regressor and the torque after the fractional filter
+(``W = H L[\dot Y_p - Y_b]``, ``y = H L[\tau]``; linear filters commute), so
+:math:`s H L` decays for every order and :math:`W\theta^* = y` holds as
+before. Its corner defaults to :math:`\omega_c = \lambda` (numerically, in
+rad/s: the corner of the :math:`\alpha = 1` filter); ``prefilter=None``
+turns it off (the paper's filter alone).
+
 Armature. A known rotor inertia :math:`I_a` (``robot.armature``, not part of
 the regressors) adds :math:`I_a \ddot q = \frac{d}{dt}(I_a \dot q)` to the
 torque; its filtered value is removed from ``y`` the same way, from the
@@ -44,11 +55,30 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..fractional import FilterBank
+from ..fractional.prefilter import Prefilter
 from ..robots.robot import Robot, require_robot
 from ..types import FloatArray
-from ..validation import as_orders, as_vector, positive_scalar
+from ..validation import as_orders, as_vector, check_choice, positive_scalar
 from .parametrization import projector, resolve_parametrization
 from .regressor import Regressor
+
+
+def prefilter_cutoff(prefilter: float | str | None, lam: float) -> float | None:
+    r"""Return the prefilter's corner [rad/s] (``None``: no prefilter) from the option.
+
+    Args:
+        prefilter: ``"auto"`` (the corner is ``lam``), a corner [rad/s] > 0, or ``None``.
+        lam: The fractional filter's :math:`\lambda`.
+
+    Raises:
+        ParameterError: Anything else.
+    """
+    if prefilter is None:
+        return None
+    if isinstance(prefilter, str):
+        check_choice(prefilter, ("auto",), "prefilter")
+        return float(lam)
+    return positive_scalar(prefilter, "prefilter")
 
 
 class FilteredRegressor:
@@ -66,6 +96,10 @@ class FilteredRegressor:
             (built if ``None``).
         filter_options: Extra keyword arguments for
             :class:`~fracpin.fractional.FilterBank` (method, tolerance...).
+        prefilter: Corner :math:`\omega_c` [rad/s] of the prefilter applied to both
+            ``W`` and ``y``; ``"auto"`` (default): :math:`\omega_c = \lambda`;
+            ``None``: no prefilter.
+        prefilter_order: Number of first-order sections of the prefilter (>= 1).
 
     Example:
         >>> fr = FilteredRegressor(robot, None, alphas=[1.0, 0.5], lam=120.0, dt=2e-4)
@@ -82,6 +116,8 @@ class FilteredRegressor:
         *,
         regressor: Regressor | None = None,
         filter_options: Mapping[str, Any] | None = None,
+        prefilter: float | str | None = "auto",
+        prefilter_order: int = 2,
     ) -> None:
 
         self.robot = require_robot(robot, "FilteredRegressor")
@@ -102,6 +138,10 @@ class FilteredRegressor:
         self._project = projector(self.parametrization)
         options = {"shape": (self.nv, self.dim + 1), **dict(filter_options or {})}
         self.bank = FilterBank(self.alphas, self.lam, self.dt, **options)
+        self.cutoff = prefilter_cutoff(prefilter, self.lam)
+        self.prefilter = (
+            None if self.cutoff is None else Prefilter(self.cutoff, self.dt, prefilter_order)
+        )
         self._input = np.zeros((self.nv, self.dim + 1))
         self._previous: FloatArray | None = None
         armature = np.asarray(getattr(robot, "armature", np.zeros(self.nv)), dtype=float)
@@ -118,6 +158,8 @@ class FilteredRegressor:
     def reset(self) -> None:
         """Put the filters back at rest and forget the previous sample."""
         self.bank.reset()
+        if self.prefilter is not None:
+            self.prefilter.reset()
         self._previous = None
 
     def update(
@@ -161,6 +203,8 @@ class FilteredRegressor:
         self._previous_v = v
         if previous is None:
             self.bank.reset()
+            if self.prefilter is not None:
+                self.prefilter.reset()
             return self._zero_W.copy(), self._zero_y.copy()
         u = self._input
         head = u[:, : self.dim]
@@ -170,6 +214,8 @@ class FilteredRegressor:
         if self._armature is not None:
             u[:, self.dim] -= self._armature * (v - previous_v) * (1.0 / self.dt)
         out = np.asarray(self.bank.step(u))
+        if self.prefilter is not None:
+            out = self.prefilter.step(out)
         return out[..., : self.dim], out[..., self.dim]
 
 

@@ -17,8 +17,12 @@ import numpy as np
 
 from ..files import write_json, write_text
 from ..simulation.result import SimulationResult
+from ..simulation.statistics import parameter_error_statistics
 from . import paper
 from .case_run import GAIN_TITLES, CaseRun
+
+#: Header of a mean-absolute-error column (pipes escaped for Markdown tables).
+ABS_ERROR = "\\|error\\|"
 
 #: Thresholds of the "time to reach" columns [%].
 THRESHOLDS = (5.0, 1.0)
@@ -33,12 +37,22 @@ def settling_time(t: np.ndarray, error: np.ndarray, threshold: float) -> float |
     return None if last == len(t) - 1 else float(t[last + 1])
 
 
-def summarize_run(result: SimulationResult, after: float = 1.0) -> dict[str, Any]:
-    """The summary row of one run: θ̂(T), errors, times to 5% and 1%, tracking RMS.
+def summarize_run(
+    result: SimulationResult, after: float = 1.0, window: float | None = None
+) -> dict[str, Any]:
+    """The summary row of one run: errors over the last period, θ̂(T), times to 5%/1%, RMS.
+
+    The estimates oscillate at the trajectory's frequency until they have
+    converged, so the error is reported over the last trajectory period
+    (``error_window``: per parameter, the mean absolute relative error and the
+    signed range, in %), not at one instant; ``error_percent`` (at ``T``) is
+    kept for reference.
 
     Args:
         result: A run with ``theta_true``.
         after: Tracking RMS over ``t >= after`` [s].
+        window: Window of the error statistics [s] (default: one period of the
+            paper's trajectory, ``1 / paper.TRAJECTORY_FREQUENCY``).
 
     Returns:
         A JSON-able dict.
@@ -56,6 +70,9 @@ def summarize_run(result: SimulationResult, after: float = 1.0) -> dict[str, Any
         "theta_true": None if result.theta_true is None else result.theta_true.tolist(),
         "error_percent": error[-1].tolist(),
     }
+    span = 1.0 / paper.TRAJECTORY_FREQUENCY if window is None else float(window)
+    stats = parameter_error_statistics(result.t, result.theta, result.theta_true, span)
+    row["error_window"] = stats.as_dict(scale=100.0)
     for threshold in THRESHOLDS:
         key = f"{threshold:g}%"
         row[f"time_to_{key}"] = [
@@ -136,15 +153,23 @@ class CaseStudy:
             if self.complete
             else "**Incomplete: the study was interrupted; rows marked (partial).**",
             "",
-            "## Final estimates θ̂(T) and their error",
+            "## Parameter errors over the last trajectory period",
             "",
-            "| run | gain | " + " | ".join(f"{n}(T) (error)" for n in names) + " |",
+            "Per parameter: the mean of |θ̂_i − θ_i*| / θ_i* over the last period of the"
+            " trajectory, and in brackets the signed range of (θ̂_i − θ_i*) / θ_i* over it"
+            " (the estimates oscillate; one instant would misrepresent them). θ̂(T) is in"
+            " summary.json.",
+            "",
+            "| run | gain | " + " | ".join(f"{n} mean {ABS_ERROR} [range]" for n in names) + " |",
             "|---|---|" + "---|" * len(names),
         ]
         for row in rows:
+            window = row["error_window"]
             cells = [
-                f"{value:.4f} ({err:.2f}%)"
-                for value, err in zip(row["theta_final"], row["error_percent"], strict=True)
+                f"{mean:.2f} % [{low:+.2f}, {high:+.2f}]"
+                for mean, low, high in zip(
+                    window["mean_abs"], window["min"], window["max"], strict=True
+                )
             ]
             lines.append(f"| {_run_name(row)} | {row['gain']} | " + " | ".join(cells) + " |")
         lines += [

@@ -210,13 +210,20 @@ def damping_gain(model: Robot, trajectory: Any, bandwidth: float, period: float)
 
 
 def held_out_torque_error(
-    plant: Robot, theta: np.ndarray, *, seed: int = 1, duration: float = 5.0, samples: int = 200
+    plant: Robot,
+    theta: np.ndarray,
+    *,
+    seed: int = 1,
+    duration: float = 5.0,
+    samples: int = 200,
+    parametrization: Any = None,
 ) -> float:
     r"""Relative RMS torque error of the estimate on another trajectory.
 
     The held-out motion is a different seeded Fourier series within the
     limits (not optimised); the error is
     :math:`\|Y_b\hat\theta - Y_b\theta^*\|_{RMS} / \|Y_b\theta^*\|_{RMS}`.
+    ``parametrization`` is the one ``theta`` is in (default: the base parameters).
     """
     lim = JointLimits.from_robot(plant, lower=-np.pi, upper=np.pi, acceleration=10.0, scale=0.9)
     rng = np.random.default_rng(seed)
@@ -236,7 +243,7 @@ def held_out_torque_error(
     )
     series = FourierSeries(a / ratio * 0.8, b / ratio * 0.8, f0, at_rest=True, start=start)
     traj = ManifoldTrajectory(series, plant) if plant.nq != plant.nv else series
-    base = BaseParameters(plant)
+    base = BaseParameters(plant) if parametrization is None else parametrization
     Y = stacked_regressor(plant, traj, t, base)
     tau_true = Y @ base.from_standard(plant.parameters)
     tau_hat = Y @ np.asarray(theta, dtype=float)

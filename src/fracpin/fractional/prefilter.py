@@ -1,0 +1,159 @@
+r"""Strictly proper prefilter :math:`L(s) = (\omega_c/(s + \omega_c))^n`: :math:`s\,H\,L` is proper.
+
+Why. The acceleration-free regressor filters :math:`\dot p`, i.e. applies
+:math:`s\,H(s)` to the momentum regressor. For :math:`H = \lambda/(s^\alpha + \lambda)`
+and :math:`\alpha < 1`, :math:`|s\,H(j\omega)|` grows like :math:`\omega^{1-\alpha}`
+(improper): the smaller the order, the more velocity and position noise
+reaches :math:`W`. For small orders :math:`H` is close to 1 over the whole
+sampled band (its corner :math:`\lambda^{1/\alpha}` lies far above Nyquist),
+so :math:`s H` is nearly a pure differentiator. A low-pass :math:`L` of
+order :math:`n \ge 1` applied to *both* sides keeps :math:`W\theta^* = y`
+(the same linear filter on both) and makes :math:`s\,H\,L` decay like
+:math:`\omega^{-(n-1+\alpha)}`; with :math:`n = 2` (the default) and the
+corner :math:`\omega_c = \lambda` it decays for every order, and the noise
+reaching :math:`W` differs little between orders (UR5, velocity noise
+:math:`10^{-3}` rad/s at 1 kHz, :math:`\lambda = 50`: residual
+:math:`|W\theta^* - y|/|y|` 0.047 % for :math:`\alpha = 1` and at most 1.8
+times that down to :math:`\alpha = 0.3`, against 0.80 % and 25 times
+without it).
+
+Sampling. Each first-order section :math:`\omega_c/(s+\omega_c)` is
+discretised exactly for an input that is linear between samples (first-order
+hold): :math:`x_{k+1} = a x_k + b_0 u_k + b_1 u_{k+1}` with :math:`a = e^{-h}`,
+:math:`h = \omega_c\,dt`, :math:`b_1 = 1 - (1-a)/h`, :math:`b_0 = (1-a)/h - a`
+(unit DC gain, stable for every :math:`h > 0`). It is meant for the output of
+the fractional filter, which is continuous.
+
+Example:
+    >>> L = Prefilter(50.0, 1e-3)            # (50/(s+50))^2
+    >>> x = L.step(np.ones((6, 37)))          # any shape, fixed by the first call
+    >>> abs(L.frequency_response([50.0]))     # 0.5 at the corner (two sections)
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ..errors import DimensionError, ParameterError
+from ..types import FloatArray
+from ..validation import positive_scalar
+from .lowpass import FractionalLowPass
+
+__all__ = ["Prefilter", "derivative_noise_gain"]
+
+
+class Prefilter:
+    r"""Cascade of ``order`` first-order low-passes :math:`\omega_c/(s+\omega_c)`, FOH-exact.
+
+    Args:
+        cutoff: Corner frequency :math:`\omega_c` [rad/s], > 0.
+        dt: Sample period [s], > 0.
+        order: Number of first-order sections :math:`n` (>= 1).
+
+    The state copies every input it keeps (callers may reuse their buffers).
+    """
+
+    def __init__(self, cutoff: float, dt: float, order: int = 2) -> None:
+        self.cutoff = positive_scalar(cutoff, "cutoff")
+        self.dt = positive_scalar(dt, "dt")
+        if isinstance(order, bool) or not isinstance(order, int | np.integer) or order < 1:
+            raise ParameterError(
+                f"order must be an integer >= 1, got {order!r}",
+                name="order",
+                value=order,
+                expected="integer >= 1",
+            )
+        self.order = int(order)
+        h = self.cutoff * self.dt
+        a = math.exp(-h)
+        one_minus_a = -math.expm1(-h)
+        ratio = one_minus_a / h
+        self.pole = a
+        self.b0 = ratio - a
+        self.b1 = 1.0 - ratio
+        self._state: list[FloatArray] | None = None
+        self._inputs: list[FloatArray] | None = None
+
+    def __repr__(self) -> str:
+        return f"Prefilter(cutoff={self.cutoff:g}, dt={self.dt:g}, order={self.order})"
+
+    def reset(self) -> None:
+        """Back to rest (zero state and zero previous input)."""
+        self._state = None
+        self._inputs = None
+
+    def step(self, u: ArrayLike) -> FloatArray:
+        """Advance one period; ``u`` is the input at the period's end (any shape, fixed).
+
+        Returns:
+            The output at the period's end, same shape as ``u`` (a new array).
+
+        Raises:
+            DimensionError: ``u`` changed shape since the first call.
+        """
+        x = np.array(u, dtype=float)
+        if self._state is None or self._inputs is None:
+            self._state = [np.zeros_like(x) for _ in range(self.order)]
+            self._inputs = [np.zeros_like(x) for _ in range(self.order)]
+        elif x.shape != self._state[0].shape:
+            raise DimensionError(
+                f"u must keep the shape {self._state[0].shape}, got {x.shape}",
+                name="u",
+                expected=self._state[0].shape,
+                got=x.shape,
+            )
+        for i in range(self.order):
+            state = self._state[i]
+            state *= self.pole
+            state += self.b0 * self._inputs[i]
+            state += self.b1 * x
+            self._inputs[i] = x
+            x = state.copy()
+        return x
+
+    def frequency_response(self, omega: ArrayLike) -> np.ndarray:
+        r"""Continuous-time :math:`L(j\omega)` at the angular frequencies ``omega`` [rad/s]."""
+        w = np.asarray(omega, dtype=float)
+        return np.asarray((self.cutoff / (1j * w + self.cutoff)) ** self.order)
+
+
+def derivative_noise_gain(
+    alpha: float,
+    lam: float,
+    dt: float,
+    cutoff: float | None,
+    *,
+    order: int = 2,
+    duration: float = 2.0,
+) -> float:
+    r"""White-noise gain of the sampled :math:`s\,H\,L` that maps momentum samples to ``W``.
+
+    A unit white sequence on the sampled momentum goes through the difference
+    :math:`(p_k - p_{k-1})/dt`, the fractional filter :math:`H` (ZOH) and the
+    prefilter :math:`L`; the result is the RMS output per unit input RMS,
+    :math:`\|h\|_2` of that chain's impulse response over ``duration`` [1/s].
+
+    Args:
+        alpha: Order of :math:`H`.
+        lam: :math:`\lambda` of :math:`H`.
+        dt: Sample period [s].
+        cutoff: :math:`\omega_c` of :math:`L` [rad/s] (``None``: no prefilter).
+        order: Sections of :math:`L`.
+        duration: Length of the impulse response summed [s].
+    """
+    steps = max(2, round(positive_scalar(duration, "duration") / positive_scalar(dt, "dt")))
+    h = FractionalLowPass(alpha, lam, dt, shape=())
+    L = None if cutoff is None else Prefilter(cutoff, dt, order)
+    total = 0.0
+    previous = 0.0
+    for k in range(steps):
+        sample = 1.0 if k == 0 else 0.0
+        out = float(h.step((sample - previous) / dt))
+        previous = sample
+        if L is not None:
+            out = float(L.step(out))
+        total += out * out
+    return math.sqrt(total)

@@ -1,0 +1,67 @@
+"""Tests of fracpin.fractional.prefilter (the strictly proper L(s) of the filtered regressor)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import signal
+
+from fracpin.errors import DimensionError, ParameterError
+from fracpin.fractional.prefilter import Prefilter, derivative_noise_gain
+
+
+def test_matches_scipy_foh_discretisation() -> None:
+    """Each section equals scipy's first-order-hold discretisation of w/(s + w) (two in cascade)."""
+    dt, w = 1e-3, 80.0
+    rng = np.random.default_rng(0)
+    u = rng.standard_normal(400)
+    L = Prefilter(w, dt, order=2)
+    ours = np.array([L.step(x) for x in u])
+    num, den, _ = signal.cont2discrete(([w], [1.0, w]), dt, method="foh")
+    once = signal.lfilter(np.ravel(num), den, u)
+    twice = signal.lfilter(np.ravel(num), den, once)
+    np.testing.assert_allclose(ours, twice, atol=1e-12)
+
+
+def test_unit_dc_gain_and_corner() -> None:
+    """A constant input goes through unchanged; |L(j w_c)| = 1/2 for two sections."""
+    L = Prefilter(50.0, 1e-3)
+    out = [L.step(np.full((2, 3), 2.5)) for _ in range(2000)]
+    np.testing.assert_allclose(out[-1], 2.5, rtol=1e-12)
+    assert abs(L.frequency_response([50.0])[0]) == pytest.approx(0.5)
+
+
+def test_copies_the_input_buffer() -> None:
+    """Mutating the caller's buffer after a step does not change the filter's state."""
+    a, b = Prefilter(30.0, 1e-3), Prefilter(30.0, 1e-3)
+    buffer = np.ones(4)
+    for k in range(5):
+        buffer[:] = k
+        first = a.step(buffer)
+        buffer[:] = -99.0
+        np.testing.assert_array_equal(first, b.step(np.full(4, float(k))))
+
+
+def test_reset_and_shape_checks() -> None:
+    """reset() returns to rest; a new shape or a bad cut-off/order raises a FracpinError."""
+    L = Prefilter(30.0, 1e-3)
+    first = L.step(np.ones(3))
+    L.step(np.ones(3))
+    L.reset()
+    np.testing.assert_array_equal(L.step(np.ones(3)), first)
+    with pytest.raises(DimensionError, match="shape"):
+        L.step(np.ones(4))
+    with pytest.raises(ParameterError, match="cutoff"):
+        Prefilter(-1.0, 1e-3)
+    with pytest.raises(ParameterError, match="order"):
+        Prefilter(10.0, 1e-3, order=0)
+
+
+def test_prefilter_bounds_the_derivative_noise_gain_of_small_orders() -> None:
+    """Without L the noise gain of s H grows as alpha falls; with L it is within 2x alpha=1's."""
+    dt, lam = 1e-3, 50.0
+    without = [derivative_noise_gain(a, lam, dt, None) for a in (1.0, 0.7, 0.3)]
+    with_l = [derivative_noise_gain(a, lam, dt, lam) for a in (1.0, 0.7, 0.3)]
+    assert without[2] > 10.0 * without[0]
+    assert max(with_l) <= 2.0 * with_l[0]
+    assert with_l[0] < 0.2 * without[0]
