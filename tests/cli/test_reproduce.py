@@ -68,7 +68,7 @@ def test_short_run_writes_and_lists_outputs(tmp_path, capsys):
     listed = [Path(line.strip()) for line in stdout.splitlines() if line.startswith("  ")]
     assert len(listed) == 10 + 2
     assert all(path.exists() for path in listed)
-    assert "Final estimates" in stdout
+    assert "Parameter errors over the last trajectory period" in stdout
     assert SimulationResult.load(out / "runs" / "bank_constant.npz").complete
 
 

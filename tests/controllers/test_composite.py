@@ -229,7 +229,7 @@ def test_continuous_joints_track() -> None:
 def test_notify_applied_torque_feeds_the_filters() -> None:
     """The filtered torque y is built from the torque reported applied, not the command."""
     robot = fp.load_robot("planar_2link")
-    ctrl = _paper_controller(robot)
+    ctrl = _paper_controller(robot, prefilter=None)
     q, z = np.array([0.1, 0.2]), np.zeros(2)
     ctrl.update(0.0, q, z, z, z, z)
     ctrl.notify_applied_torque([5.0, -5.0])

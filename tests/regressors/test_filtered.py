@@ -13,6 +13,7 @@ from _closed_loop import paper_trajectory, run_closed_loop
 from fracpin.controllers import ComputedTorqueController
 from fracpin.regressors.filtered import FilteredRegressor
 from fracpin.studies import paper
+from fracpin.studies.experiment import damping_gain
 
 DT = 2e-4
 ALPHAS = [1.0, 0.8, 0.5]
@@ -161,8 +162,8 @@ def test_not_a_robot_or_parametrization_is_named(robot, parametrization) -> None
 def ur5_run():
     """UR5 tracking a cosine under computed torque for 3 s at 1 kHz (true q, v, held torques)."""
     robot = fp.load_robot("ur5")
-    ctrl = ComputedTorqueController(robot, 20.0 * np.eye(6), 200.0 * np.eye(6))
     traj = fp.trajectories.Cosine(0.3 * np.ones(6), 0.5, offset=np.zeros(6))
+    ctrl = ComputedTorqueController(robot, 10.0, damping_gain(robot, traj, 100.0, period=2.0))
     return robot, run_closed_loop(robot, ctrl, traj, 3.0, 1e-3, substeps=1)
 
 
