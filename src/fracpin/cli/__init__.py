@@ -32,6 +32,7 @@ COMMANDS: dict[str, str] = {
     "simulate": "simulate",
     "view": "view",
     "robots": "robots",
+    "study": "study",
 }
 
 EXIT_OK = 0
