@@ -71,7 +71,8 @@ def summarize_run(
         "error_percent": error[-1].tolist(),
     }
     span = 1.0 / paper.TRAJECTORY_FREQUENCY if window is None else float(window)
-    stats = parameter_error_statistics(result.t, result.theta, result.theta_true, span)
+    truth = np.asarray(result.theta_true, dtype=float)  # known: parameter_error() passed
+    stats = parameter_error_statistics(result.t, result.theta, truth, span)
     row["error_window"] = stats.as_dict(scale=100.0)
     for threshold in THRESHOLDS:
         key = f"{threshold:g}%"

@@ -118,7 +118,7 @@ def gain_regime(
         for k in range(t.size):
             theta = gain.step(theta, zero, W[k], W[k] @ theta_star)
             ratio[i, k] = np.linalg.norm(theta - theta_star) / np.linalg.norm(theta_star)
-    return GainRegime(t, rates, turning, factors, ratio)
+    return GainRegime(np.asarray(t, dtype=np.float64), rates, turning, factors, ratio)
 
 
 def _row_projector(W: FloatArray) -> FloatArray:
