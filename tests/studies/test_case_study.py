@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from fracpin.simulation.result import SimulationResult
-from fracpin.studies import case_study, paper
+from fracpin.studies import case_report, case_run, case_study, paper
 from fracpin.studies.case_run import CaseRun
 from fracpin.studies.case_study import run_case_study
 from fracpin.viz.case_figures import make_figure, write_case_figures
@@ -38,7 +38,7 @@ def test_short_study_runs_the_papers_setup(short_study):
         assert result.metadata["controller"]["gain"] == run.gain
         np.testing.assert_allclose(result.metadata["controller"]["KD"], paper.KD)
     # the least-squares bank converges fast: within 5% of θ* by 0.3 s (DESIGN.md §3)
-    row = case_study.summarize_run(short_study.results["bank_least_squares"])
+    row = case_report.summarize_run(short_study.results["bank_least_squares"])
     assert max(row["error_percent"]) < 5.0
     assert row["time_to_5%_all"] is not None
 
@@ -85,7 +85,7 @@ def test_figure_content(short_study):
     fig = make_figure(short_study, "figure1_theta1")
     axes = fig.get_axes()
     assert [ax.get_title() for ax in axes] == [
-        case_study.GAIN_TITLES["constant"], case_study.GAIN_TITLES["least_squares"]
+        case_run.GAIN_TITLES["constant"], case_run.GAIN_TITLES["least_squares"]
     ]  # fmt: skip
     for ax in axes:
         dashed = [line for line in ax.get_lines() if line.get_linestyle() == "--"]
