@@ -18,6 +18,7 @@ CASES = {
     "own_control_loop.py": ("0.3", "torque clipped on 0 steps"),
     "filter_signal.py": ("1.0", "0.50"),
     "meshcat_view.py": ("0.2", "paper_arm.html"),
+    "identify_then_adapt.py": ("4.0", "adaptive run"),
 }
 
 

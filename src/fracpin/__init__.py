@@ -52,6 +52,8 @@ if TYPE_CHECKING:  # what mypy and IDEs see; at run time __getattr__ imports on 
         FilterDesignError,
         FracpinError,
         FracpinWarning,
+        IdentificationError,
+        LogError,
         NonFiniteError,
         ParameterError,
         ResultFileError,
@@ -65,6 +67,9 @@ if TYPE_CHECKING:  # what mypy and IDEs see; at run time __getattr__ imports on 
     from .fractional import FilterBank, FractionalLowPass
     from .identification import excitation
     from .identification.excitation import optimize_excitation
+    from .identification.handoff import controller_start
+    from .identification.log import JointLog, read_log
+    from .identification.offline import IdentificationResult, identify
     from .identification.physical import physical_parameters
     from .regressors.filtered import FilteredRegressor
     from .regressors.parametrization import (
@@ -98,6 +103,8 @@ _EXPORTS: dict[str, str] = {
     "ResultFileError": "errors",
     "ViewerError": "errors",
     "FracpinWarning": "errors",
+    "LogError": "errors",
+    "IdentificationError": "errors",
     "ExcitationWarning": "errors",
     # robots
     "Robot": "robots.robot",
@@ -125,6 +132,11 @@ _EXPORTS: dict[str, str] = {
     "window_statistics": "simulation.statistics",
     "parameter_error_statistics": "simulation.statistics",
     "optimize_excitation": "identification.excitation",
+    "identify": "identification.offline",
+    "IdentificationResult": "identification.offline",
+    "read_log": "identification.log",
+    "JointLog": "identification.log",
+    "controller_start": "identification.handoff",
 }
 
 _SUBMODULES: dict[str, str] = {
@@ -157,7 +169,11 @@ __all__ = [
     "FracpinError",
     "FracpinWarning",
     "FractionalLowPass",
+    "IdentificationError",
+    "IdentificationResult",
+    "JointLog",
     "LinearParametrization",
+    "LogError",
     "NonFiniteError",
     "ParameterError",
     "Parametrization",
@@ -178,17 +194,20 @@ __all__ = [
     "available_robots",
     "chain_robot",
     "cli",
+    "controller_start",
     "controllers",
     "errors",
     "excitation",
     "fractional",
     "identification",
+    "identify",
     "load_robot",
     "optimize_excitation",
     "paper",
     "parameter_error_statistics",
     "physical_parameters",
     "plots",
+    "read_log",
     "regressors",
     "robots",
     "simulate",

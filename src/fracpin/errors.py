@@ -106,6 +106,17 @@ class ViewerError(FracpinError, RuntimeError):
     """The meshcat viewer cannot start or reach its server."""
 
 
+class LogError(FracpinError, ValueError):
+    """A joint log that cannot be read or used (bad file, column, row or time stamp).
+
+    Attributes usually set: ``path``, ``row`` (data row, 1-based), ``column``.
+    """
+
+
+class IdentificationError(FracpinError, RuntimeError):
+    """An identification that cannot be carried out (too little data, solver failure)."""
+
+
 class FracpinWarning(UserWarning):
     """Base of the warnings fracpin emits (missing meshes, poor excitation...)."""
 
@@ -120,6 +131,8 @@ __all__ = [
     "FilterDesignError",
     "FracpinError",
     "FracpinWarning",
+    "IdentificationError",
+    "LogError",
     "NonFiniteError",
     "ParameterError",
     "ResultFileError",

@@ -33,6 +33,7 @@ COMMANDS: dict[str, str] = {
     "view": "view",
     "robots": "robots",
     "study": "study",
+    "identify": "identify",
 }
 
 EXIT_OK = 0

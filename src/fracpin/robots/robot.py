@@ -371,6 +371,31 @@ class Robot:
             chunk = values[10 * body : 10 * body + 10]
             check_body_parameters(chunk, self.joint_names[body])
             model.inertias[body + 1] = pin.Inertia.FromDynamicParameters(chunk)
+        return self._with_model(model)
+
+    def with_armature(self, armature: ArrayLike) -> Robot:
+        """Return a robot with the same kinematics and inertias and another armature.
+
+        Args:
+            armature: Rotor inertia of each joint ``(nv,)`` [kg m^2 or kg], >= 0.
+
+        Raises:
+            ParameterError: Wrong size, not finite, or negative.
+        """
+        values = as_vector(armature, self.nv, "armature")
+        if np.any(values < 0.0):
+            raise ParameterError(
+                f"armature must be >= 0, got {values.tolist()}",
+                name="armature",
+                value=values,
+                expected=">= 0",
+            )
+        model = self.model.copy()
+        model.armature = values.copy()
+        return self._with_model(model)
+
+    def _with_model(self, model: pin.Model) -> Robot:
+        """A copy of this robot around another model of the same kinematics."""
         robot = copy.copy(self)
         robot.model = model
         robot._data = model.createData()

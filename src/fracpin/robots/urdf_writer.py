@@ -1,0 +1,204 @@
+r"""Write a robot's URDF back with other inertial parameters (and joint friction).
+
+Pinocchio merges the links attached by fixed joints (and by locked joints)
+into the body of their moving joint, so an identified body is the sum of
+several URDF links. :func:`urdf_with_parameters` writes it back so that the
+URDF, read again with the same locked joints, has exactly the given
+parameters:
+
+- links attached to the body's own link by **fixed** joints lose their
+  ``<inertial>``: the body's total goes on its own link (the child link of
+  its moving joint);
+- links behind a **locked** moving joint (e.g. Panda's fingers) keep their
+  inertial, so the URDF stays valid when they are unlocked; their share is
+  subtracted from the total before it goes on the body's link.
+
+Each new ``<inertial>`` has its origin at the centre of mass, axes parallel
+to the link frame (``rpy="0 0 0"``), and the full inertia matrix there.
+Friction goes in ``<dynamics damping=... friction=...>`` (viscous [N m s/rad],
+Coulomb [N m]); URDF has no armature element, so the armature is written in a
+comment (and belongs in a simulator's own format, e.g. MuJoCo's ``armature``).
+
+Example:
+    >>> text = urdf_with_parameters(robot, pi, viscous=[0.1, 0.2])
+    >>> fp.Robot.from_urdf(text).parameters  # == pi
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+
+import defusedxml.ElementTree as SafeET
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike
+
+from ..errors import ParameterError, URDFError
+from ..types import FloatArray
+from ..validation import as_vector
+from .robot import Robot, check_body_parameters
+
+__all__ = ["urdf_with_parameters"]
+
+
+def _link_inertia(link: ET.Element) -> FloatArray:
+    """Dynamic parameters (Pinocchio order, about the link frame's origin) of a link."""
+    inertial = link.find("inertial")
+    if inertial is None or inertial.find("mass") is None:
+        return np.zeros(10)
+    mass = float(inertial.find("mass").get("value", "0"))  # type: ignore[union-attr]
+    origin = inertial.find("origin")
+    xyz = np.zeros(3) if origin is None else np.array(origin.get("xyz", "0 0 0").split(), float)
+    rpy = np.zeros(3) if origin is None else np.array(origin.get("rpy", "0 0 0").split(), float)
+    node = inertial.find("inertia")
+    keys = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+    values = {key: float(node.get(key, "0")) if node is not None else 0.0 for key in keys}
+    inertia = np.array(
+        [
+            [values["ixx"], values["ixy"], values["ixz"]],
+            [values["ixy"], values["iyy"], values["iyz"]],
+            [values["ixz"], values["iyz"], values["izz"]],
+        ]
+    )
+    rotation = pin.rpy.rpyToMatrix(*rpy)
+    at_com = pin.Inertia(mass, np.zeros(3), rotation @ inertia @ rotation.T)
+    return np.asarray(pin.SE3(np.eye(3), xyz).act(at_com).toDynamicParameters(), dtype=float)
+
+
+def _number(value: float) -> str:
+    return repr(float(value))
+
+
+def _set_inertial(link: ET.Element, parameters: FloatArray) -> None:
+    inertia = pin.Inertia.FromDynamicParameters(parameters)
+    for node in link.findall("inertial"):
+        link.remove(node)
+    inertial = ET.Element("inertial")
+    lever = np.asarray(inertia.lever)
+    ET.SubElement(inertial, "origin", xyz=" ".join(_number(x) for x in lever), rpy="0 0 0")
+    ET.SubElement(inertial, "mass", value=_number(inertia.mass))
+    matrix = np.asarray(inertia.inertia)
+    ET.SubElement(
+        inertial,
+        "inertia",
+        ixx=_number(matrix[0, 0]),
+        ixy=_number(matrix[0, 1]),
+        ixz=_number(matrix[0, 2]),
+        iyy=_number(matrix[1, 1]),
+        iyz=_number(matrix[1, 2]),
+        izz=_number(matrix[2, 2]),
+    )
+    link.insert(0, inertial)
+
+
+def urdf_with_parameters(
+    robot: Robot,
+    pi: ArrayLike,
+    *,
+    viscous: ArrayLike | None = None,
+    coulomb: ArrayLike | None = None,
+    armature: ArrayLike | None = None,
+    comment: str | None = None,
+) -> str:
+    """Return the robot's URDF text with the standard parameters ``pi`` (and friction).
+
+    Args:
+        robot: A robot built from a URDF (``robot.urdf_xml`` is not None).
+        pi: Standard parameters, 10 per body (Pinocchio order), each body physical.
+        viscous: Viscous friction per joint [N m s/rad] for ``<dynamics damping>``.
+        coulomb: Coulomb friction per joint [N m] for ``<dynamics friction>``.
+        armature: Armature per joint [kg m²], written in a comment.
+        comment: Extra text for the header comment.
+
+    Returns:
+        The URDF text (mesh paths absolute, as in ``robot.urdf_xml``).
+
+    Raises:
+        URDFError: The robot has no URDF, or a body cannot be split into its links.
+        ParameterError: A body of ``pi`` is not physical, or wrong sizes.
+    """
+    text = robot.urdf_xml
+    if text is None:
+        raise URDFError(
+            f"robot {robot.name!r} was not built from a URDF: nothing to write back",
+            element=robot.name,
+            problem="no URDF",
+        )
+    values = as_vector(pi, 10 * robot.nbodies, "pi")
+    root = SafeET.fromstring(text.encode("utf-8"))
+    links = {node.get("name", ""): node for node in root.findall("link")}
+    joints = {node.get("name", ""): node for node in root.findall("joint")}
+    parent_joint = {}
+    for name, node in joints.items():
+        child = node.find("child")
+        if child is not None:
+            parent_joint[child.get("link", "")] = name
+    model = robot.model
+    for body, joint_name in enumerate(robot.joint_names):
+        chunk = values[10 * body : 10 * body + 10]
+        check_body_parameters(chunk, joint_name)
+        own = joints[joint_name].find("child").get("link", "")
+        joint_id = model.getJointId(joint_name)
+        remaining = chunk.copy()
+        for frame in model.frames:
+            if frame.type != pin.FrameType.BODY or frame.parentJoint != joint_id:
+                continue
+            if frame.name == own or frame.name not in links:
+                continue
+            locked = _behind_moving_joint(frame.name, own, parent_joint, joints)
+            if locked:
+                remaining -= np.asarray(
+                    frame.placement.act(
+                        pin.Inertia.FromDynamicParameters(_link_inertia(links[frame.name]))
+                    ).toDynamicParameters()
+                )
+            else:
+                for node in links[frame.name].findall("inertial"):
+                    links[frame.name].remove(node)
+        try:
+            check_body_parameters(remaining, joint_name)
+        except ParameterError as exc:
+            raise URDFError(
+                f"body of {joint_name!r}: the identified inertia minus the links behind its"
+                f" locked joints is not physical for link {own!r} ({exc.message})",
+                element=own,
+                problem="cannot split the body's inertia",
+            ) from exc
+        _set_inertial(links[own], remaining)
+    for name, values_ in (("damping", viscous), ("friction", coulomb)):
+        if values_ is None:
+            continue
+        per_joint = as_vector(values_, robot.nv, name)
+        for joint_name, value in zip(robot.joint_names, per_joint, strict=True):
+            node = joints[joint_name]
+            dynamics = node.find("dynamics")
+            if dynamics is None:
+                dynamics = ET.SubElement(node, "dynamics")
+            dynamics.set(name, _number(value))
+    notes = [comment] if comment else []
+    if armature is not None:
+        arm = as_vector(armature, robot.nv, "armature")
+        notes.append(
+            "armature [kg m^2] (URDF has no element for it): "
+            + ", ".join(f"{n}={_number(a)}" for n, a in zip(robot.joint_names, arm, strict=True))
+        )
+    for note in reversed(notes):
+        root.insert(0, ET.Comment(" " + note.replace("--", "- -") + " "))
+    ET.indent(root)
+    return ET.tostring(root, encoding="unicode") + "\n"
+
+
+def _behind_moving_joint(
+    link: str, own: str, parent_joint: dict[str, str], joints: dict[str, ET.Element]
+) -> bool:
+    """True if the path from ``own`` down to ``link`` crosses a non-fixed joint."""
+    current = link
+    for _ in range(len(joints) + 1):
+        if current == own or current not in parent_joint:
+            return False
+        joint = joints[parent_joint[current]]
+        if joint.get("type") != "fixed":
+            return True
+        parent = joint.find("parent")
+        current = parent.get("link", "") if parent is not None else ""
+    return False

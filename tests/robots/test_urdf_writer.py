@@ -1,0 +1,113 @@
+"""Tests of fracpin.robots.urdf_writer: URDFs written back with other inertias."""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+
+import fracpin as fp
+from fracpin.errors import ParameterError, URDFError
+from fracpin.identification.physical import perturbed_robot
+from fracpin.robots.urdf_writer import urdf_with_parameters
+
+
+@pytest.mark.parametrize("name", ["planar_2link", "rrp_3dof", "ur5", "panda"])
+def test_round_trip_gives_the_parameters_back(name: str) -> None:
+    """Reading the written URDF (same locked joints) gives exactly the parameters written."""
+    robot = fp.load_robot(name)
+    wrong = perturbed_robot(robot, 0.3, seed=1)
+    text = urdf_with_parameters(robot, wrong.parameters)
+    locked = (
+        {"locked_joints": ["panda_finger_joint1", "panda_finger_joint2"]} if name == "panda" else {}
+    )
+    back = fp.Robot.from_urdf(text, **locked)
+    assert back.joint_names == robot.joint_names
+    np.testing.assert_allclose(back.parameters, wrong.parameters, rtol=0.0, atol=1e-12)
+
+
+def test_locked_links_keep_their_inertia() -> None:
+    """Panda's fingers (locked) keep their own inertial, so the URDF works unlocked too."""
+    robot = fp.load_robot("panda")
+    text = urdf_with_parameters(robot, perturbed_robot(robot, 0.3, seed=2).parameters)
+    original = ET.fromstring(robot.urdf_xml)
+    written = ET.fromstring(text)
+    for link in ("panda_leftfinger", "panda_rightfinger"):
+        before = original.find(f"link[@name='{link}']/inertial/mass").get("value")
+        after = written.find(f"link[@name='{link}']/inertial/mass").get("value")
+        assert float(before) == float(after)
+    unlocked = fp.Robot.from_urdf(text, mimic="independent")
+    assert unlocked.nv == 9
+
+
+def test_friction_goes_in_dynamics_and_armature_in_a_comment() -> None:
+    """Viscous/Coulomb become <dynamics damping friction>; the armature is written as a comment."""
+    robot = fp.load_robot("planar_2link")
+    text = urdf_with_parameters(
+        robot, robot.parameters, viscous=[0.1, 0.2], coulomb=[0.3, 0.4], armature=[0.5, 0.6]
+    )
+    root = ET.fromstring(text)
+    dynamics = root.find("joint[@name='joint2']/dynamics")
+    assert float(dynamics.get("damping")) == 0.2
+    assert float(dynamics.get("friction")) == 0.4
+    assert "joint2=0.6" in text
+    fp.Robot.from_urdf(text)
+
+
+def test_non_physical_body_is_refused() -> None:
+    """A body that is not physical raises ParameterError naming its joint."""
+    robot = fp.load_robot("planar_2link")
+    pi = robot.parameters.copy()
+    pi[10] = -1.0
+    with pytest.raises(ParameterError, match="joint2"):
+        urdf_with_parameters(robot, pi)
+
+
+def test_robot_without_urdf_is_refused() -> None:
+    """A robot built from a Pinocchio model alone has no URDF to write back."""
+    robot = fp.load_robot("planar_2link")
+    bare = fp.Robot(robot.model, name="bare")
+    with pytest.raises(URDFError, match="not built from a URDF"):
+        urdf_with_parameters(bare, robot.parameters)
+
+
+def _mujoco_model(text: str):
+    """Compile a URDF in MuJoCo: geometry dropped, compiler options of DESIGN §3."""
+    mujoco = pytest.importorskip("mujoco")
+    root = ET.fromstring(text)
+    for link in root.findall("link"):
+        for tag in ("visual", "collision"):
+            for node in link.findall(tag):
+                link.remove(node)
+    for tag in ("gazebo", "transmission"):
+        for node in root.findall(tag):
+            root.remove(node)
+    extension = ET.SubElement(root, "mujoco")
+    ET.SubElement(
+        extension,
+        "compiler",
+        discardvisual="true",
+        balanceinertia="false",
+        inertiafromgeom="false",
+        fusestatic="true",
+        boundmass="0",
+        boundinertia="0",
+        angle="radian",
+    )
+    return mujoco, mujoco.MjModel.from_xml_string(ET.tostring(root, encoding="unicode"))
+
+
+def test_written_urdf_loads_in_mujoco_with_the_same_mass_matrix() -> None:
+    """MuJoCo compiles the written URDF; its mass matrix equals fracpin's to 1e-10."""
+    robot = fp.load_robot("ur5")
+    wrong = perturbed_robot(robot, 0.3, seed=4)
+    text = urdf_with_parameters(robot, wrong.parameters, viscous=np.full(6, 0.1))
+    mujoco, model = _mujoco_model(text)
+    data = mujoco.MjData(model)
+    q = robot.random_configuration(0)
+    data.qpos[:] = q
+    mujoco.mj_forward(model, data)
+    M = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, M)  # mujoco 4 signature
+    np.testing.assert_allclose(M, wrong.mass_matrix(q), rtol=0.0, atol=1e-10)

@@ -1,0 +1,30 @@
+"""Tests of fracpin.viz.identification: the validation figure."""
+
+from __future__ import annotations
+
+import pytest
+
+import fracpin as fp
+from _ident_logs import inverse_dynamics_log
+from fracpin.errors import ParameterError
+from fracpin.identification.offline import identify
+from fracpin.viz.identification import plot_validation
+
+
+def test_one_row_per_joint_two_columns() -> None:
+    """The figure has measured/predicted and error axes for every joint."""
+    robot = fp.load_robot("planar_2link_vertical")
+    log = inverse_dynamics_log(robot, 2.0)
+    result = identify(robot, log, friction=None, armature="known", torque="sampled")
+    fig = plot_validation(result)
+    assert len(fig.axes) == 4
+    assert all(ax.lines for ax in fig.axes)
+
+
+def test_no_held_out_part_is_refused() -> None:
+    """With holdout=0 there is nothing to draw: ParameterError."""
+    robot = fp.load_robot("planar_2link_vertical")
+    log = inverse_dynamics_log(robot, 2.0)
+    result = identify(robot, log, friction=None, armature="known", torque="sampled", holdout=0.0)
+    with pytest.raises(ParameterError, match="holdout"):
+        plot_validation(result)
