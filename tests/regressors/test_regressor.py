@@ -9,6 +9,7 @@ import pytest
 
 import fracpin as fp
 from fracpin.errors import DimensionError, NonFiniteError
+from fracpin.robots.catalog import robot_urdf_path
 
 IDENTITY_ROBOTS = ["planar_2link", "planar_2link_vertical", "rrp_3dof", "panda", "ur5", "kinova"]
 STATES = 50
@@ -176,7 +177,7 @@ def test_regressor_does_not_depend_on_parameters():
 
 def test_armature_is_a_known_term():
     """With armature, inverse_dynamics == torque @ pi + armature * a (and M v likewise)."""
-    path = fp.catalog.robot_urdf_path("planar_2link_vertical")
+    path = robot_urdf_path("planar_2link_vertical")
     robot = fp.Robot.from_urdf(path, armature=[0.3, 0.1])
     reg = fp.Regressor(robot)
     q, v, _, a = next(random_states(robot, 8))
