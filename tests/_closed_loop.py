@@ -41,8 +41,13 @@ def run_closed_loop(
     v0: np.ndarray | None = None,
     substeps: int = 2,
     keys: tuple[str, ...] = (),
+    friction: Callable[[np.ndarray], np.ndarray] | None = None,
 ) -> Run:
-    """Run ``controller`` on ``plant`` along ``trajectory`` and record every sample."""
+    """Run ``controller`` on ``plant`` along ``trajectory`` and record every sample.
+
+    ``friction(v)`` [N m], if given, opposes the applied torque in the plant's
+    dynamics; the plant's rotor inertia is ``plant.model.armature`` (in Pinocchio's ABA).
+    """
     nsteps = round(duration / dt)
     q = np.zeros(plant.nq) if q0 is None else np.array(q0, dtype=float)
     v = np.zeros(plant.nv) if v0 is None else np.array(v0, dtype=float)
@@ -53,7 +58,8 @@ def run_closed_loop(
     data = model.createData()
 
     def f(q_: np.ndarray, v_: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return v_, pin.aba(model, data, q_, v_, tau).copy()
+        applied = tau if friction is None else tau - friction(v_)
+        return v_, pin.aba(model, data, q_, v_, applied).copy()
 
     def step(q_: np.ndarray, dq: np.ndarray) -> np.ndarray:
         return pin.integrate(model, q_, dq)

@@ -11,6 +11,8 @@ import scipy.linalg
 import fracpin as fp
 from _closed_loop import paper_trajectory, run_closed_loop
 from fracpin.controllers import CompositeAdaptiveController, Controller
+from fracpin.errors import ParameterError
+from fracpin.regressors.joint_terms import friction_torque
 from fracpin.studies import paper
 
 DT = 2e-4
@@ -305,3 +307,87 @@ def test_nan_time_is_named() -> None:
     with pytest.raises(fp.NonFiniteError) as info:
         ctrl.update(float("nan"), z, z, z, z, z)
     assert info.value.name == "t"
+
+
+# ------------------------------------------------------------ friction and armature identified
+ARMATURE = np.array([0.05, 0.02])
+VISCOUS = np.array([1.0, 0.5])
+COULOMB = np.array([0.5, 0.3])
+TERMS = {"friction": "viscous+coulomb", "armature": "identify"}
+
+
+def _friction(v: np.ndarray) -> np.ndarray:
+    return friction_torque(v, viscous=VISCOUS, coulomb=COULOMB)
+
+
+def _true_theta(ctrl: CompositeAdaptiveController) -> np.ndarray:
+    pi = ctrl.regressor.standard_parameters(viscous=VISCOUS, coulomb=COULOMB)
+    return np.asarray(ctrl.parametrization.from_standard(pi))
+
+
+def test_exact_friction_and_armature_model_stays_put() -> None:
+    """From the truth, with armature and viscous + Coulomb friction: theta stays, e_i ~ 0."""
+    robot = fp.load_robot("planar_2link", armature=ARMATURE)
+    ctrl = CompositeAdaptiveController(
+        robot, paper.LAMBDA, paper.KD, 1.0, paper.LAM_F, alpha=0.7, dt=DT,
+        gain="least_squares", **TERMS,
+    )  # fmt: skip
+    theta_star = _true_theta(ctrl)
+    ctrl = CompositeAdaptiveController(
+        robot, paper.LAMBDA, paper.KD, 1.0, paper.LAM_F, alpha=0.7, dt=DT,
+        gain="least_squares", theta0=theta_star, **TERMS,
+    )  # fmt: skip
+    run = run_closed_loop(
+        robot, ctrl, paper_trajectory(), 0.3, DT, keys=("e_i",), friction=_friction
+    )
+    assert np.abs(run.theta - theta_star).max() < 1e-4 * np.abs(theta_star).max()
+    assert np.abs(run.diagnostics["e_i"]).max() < 1e-3  # |y| ~ 170 N m
+
+
+@pytest.mark.parametrize("name", ["ur5", "kinova", "rrp_3dof"])
+@pytest.mark.parametrize("armature", ["identify", "known"])
+def test_predict_is_the_plant_torque_at_the_true_estimate(name: str, armature: str) -> None:
+    """predict(q, v, a) == M a + C v + g + I_a a + F(v) at the true estimate, state unchanged."""
+    rng = np.random.default_rng(7)
+    plain = fp.load_robot(name)
+    robot = plain.with_armature(rng.uniform(0.01, 0.1, plain.nv))
+    kwargs = {"friction": "viscous+coulomb", "armature": armature}
+    probe = CompositeAdaptiveController(robot, 5.0, 10.0, 1.0, 50.0, dt=1e-3, **kwargs)
+    viscous, coulomb = rng.uniform(0.1, 1.0, (2, robot.nv))
+    theta = probe.parametrization.from_standard(
+        probe.regressor.standard_parameters(viscous=viscous, coulomb=coulomb)
+    )
+    ctrl = CompositeAdaptiveController(robot, 5.0, 10.0, 1.0, 50.0, dt=1e-3, theta0=theta, **kwargs)
+    assert (ctrl.armature is None) == (armature == "identify")
+    for _ in range(5):
+        q = robot.random_configuration(rng)
+        v, a = rng.standard_normal((2, robot.nv))
+        expected = robot.inverse_dynamics(q, v, a) + friction_torque(
+            v, viscous=viscous, coulomb=coulomb
+        )
+        np.testing.assert_allclose(ctrl.predict(q, v, a), expected, rtol=1e-9, atol=1e-9)
+    np.testing.assert_array_equal(ctrl.theta, theta)
+    assert ctrl.diagnostics == {}
+    names = ctrl.parameter_names
+    assert len(names) == ctrl.dim
+    assert sum(n.endswith(".coulomb") for n in names) == robot.nv
+    assert ctrl.friction == "viscous+coulomb"
+
+
+@pytest.mark.parametrize(
+    ("change", "name"),
+    [
+        ({"friction": "stiction"}, "friction"),
+        ({"armature": "maybe"}, "armature"),
+        ({"parametrization": "other"}, "parametrization"),
+    ],
+)
+def test_bad_friction_keywords_are_named(change: dict, name: str) -> None:
+    """Bad friction/armature keywords, or a parametrization of other columns, raise early."""
+    robot = fp.load_robot("planar_2link")
+    if change.get("parametrization") == "other":
+        change = {"parametrization": fp.BaseParameters(robot, friction="viscous"),
+                  "friction": "coulomb"}  # fmt: skip
+    with pytest.raises(ParameterError) as info:
+        CompositeAdaptiveController(robot, 5.0, 10.0, 1.0, 50.0, dt=1e-3, **change)
+    assert info.value.name == name or name in str(info.value)

@@ -8,6 +8,7 @@ import pytest
 import fracpin as fp
 from _closed_loop import paper_trajectory
 from fracpin.controllers import Controller, SlotineLiController
+from fracpin.regressors.joint_terms import friction_torque
 from fracpin.studies import paper
 
 DT = 2e-4
@@ -70,3 +71,40 @@ def test_bad_arguments_are_named(change: dict, name: str) -> None:
     with pytest.raises(fp.FracpinError) as info:
         SlotineLiController(robot, **args)
     assert info.value.name == name
+
+
+@pytest.mark.parametrize("name", ["planar_2link", "ur5"])
+def test_friction_and_armature_enter_the_torque_at_the_reference(name: str) -> None:
+    """At the true estimate, tau = (M + I_a) a_r + C v_r + g + F(v_r) - K_D s: friction at v_r."""
+    rng = np.random.default_rng(4)
+    plain = fp.load_robot(name)
+    robot = plain.with_armature(rng.uniform(0.01, 0.1, plain.nv))
+    viscous, coulomb = rng.uniform(0.1, 1.0, (2, robot.nv))
+    kwargs = {"friction": "viscous+coulomb", "armature": "identify"}
+    probe = SlotineLiController(robot, 5.0, 10.0, 1.0, dt=1e-3, **kwargs)
+    theta = probe.parametrization.from_standard(
+        probe.regressor.standard_parameters(viscous=viscous, coulomb=coulomb)
+    )
+    Lambda, KD = 5.0, 10.0
+    ctrl = SlotineLiController(robot, Lambda, KD, 1e-12, theta0=theta, dt=1e-3, **kwargs)
+    q, q_d = robot.random_configuration(rng), robot.random_configuration(rng)
+    v, v_d, a_d = rng.standard_normal((3, robot.nv)) * 0.05
+    tau = ctrl.update(0.0, q, v, q_d, v_d, a_d)
+    s = ctrl.diagnostics["s"]
+    v_r = v - s
+    a_r = a_d - Lambda * (v - v_d)
+    expected = (
+        robot.mass_matrix(q) @ a_r  # armature included
+        + robot.coriolis_matrix(q, v) @ v_r
+        + robot.gravity(q)
+        + friction_torque(v_r, viscous=viscous, coulomb=coulomb)
+        - KD * s
+    )
+    np.testing.assert_allclose(tau, expected, rtol=1e-9, atol=1e-9)
+    predicted = (
+        robot.mass_matrix(q) @ a_r
+        + robot.coriolis_matrix(q, v) @ v
+        + robot.gravity(q)
+        + friction_torque(v, viscous=viscous, coulomb=coulomb)
+    )
+    np.testing.assert_allclose(ctrl.predict(q, v, a_r), predicted, rtol=1e-9, atol=1e-9)

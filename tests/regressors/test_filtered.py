@@ -12,6 +12,7 @@ import fracpin as fp
 from _closed_loop import paper_trajectory, run_closed_loop
 from fracpin.controllers import ComputedTorqueController
 from fracpin.regressors.filtered import FilteredRegressor
+from fracpin.regressors.joint_terms import friction_torque
 from fracpin.studies import paper
 from fracpin.studies.experiment import damping_gain
 
@@ -200,3 +201,87 @@ def test_prefilter_bounds_velocity_noise_of_every_order(ur5_run) -> None:
     assert np.all(with_l <= 2.0 * with_l[0]), with_l
     assert without[-1] > 10.0 * without[0], without
     assert with_l[0] < 0.2 * without[0]  # alpha = 1 gains too
+
+
+# ------------------------------------------------------------ friction and armature columns
+ARMATURE = np.array([0.05, 0.02])
+VISCOUS = np.array([1.0, 0.5])
+COULOMB = np.array([0.5, 0.3])
+
+
+@pytest.fixture(scope="module")
+def friction_run():
+    """The paper's arm with rotor inertia and viscous + Coulomb friction tracking eq. (29), 1 s."""
+    robot = fp.load_robot("planar_2link", armature=ARMATURE)
+    ctrl = ComputedTorqueController(robot, paper.LAMBDA, paper.KD)
+
+    def friction(v: np.ndarray) -> np.ndarray:
+        return friction_torque(v, viscous=VISCOUS, coulomb=COULOMB)
+
+    return robot, run_closed_loop(robot, ctrl, paper_trajectory(), 1.0, DT, friction=friction)
+
+
+@pytest.mark.parametrize("armature", ["identify", "known"])
+def test_identification_residual_with_friction_and_armature(friction_run, armature: str) -> None:
+    """With the columns max |W theta* - y| <= 1e-6 max |y| (alpha 1, 0.8, 0.5); without, > 1e-2."""
+    robot, run = friction_run
+    fr = FilteredRegressor(
+        robot, None, ALPHAS, paper.LAM_F, DT, friction="viscous+coulomb", armature=armature
+    )
+    pi = fr.regressor.standard_parameters(viscous=VISCOUS, coulomb=COULOMB)
+    W, y = _replay(fr, run)
+    residual = np.einsum("kjnd,d->kjn", W, fr.parametrization.from_standard(pi)) - y
+    late = run.t > 0.1
+    for j, alpha in enumerate(ALPHAS):
+        scale = np.abs(y[:, j]).max()
+        worst = np.abs(residual[late, j]).max()
+        assert scale > 50.0, alpha
+        assert worst <= 1e-6 * scale, (alpha, worst, scale)
+    plain = FilteredRegressor(robot, None, 1.0, paper.LAM_F, DT, armature=armature)
+    W0, y0 = _replay(plain, run)
+    theta0 = plain.parametrization.from_standard(plain.regressor.standard_parameters())
+    residual0 = np.einsum("knd,d->kn", W0[:, 0], theta0) - y0[:, 0]
+    assert np.abs(residual0[late]).max() > 1e-2 * np.abs(y0[late]).max()
+
+
+def test_coulomb_uses_the_exact_period_mean(friction_run) -> None:
+    """The exact period mean of the Coulomb sign beats its trapezoid by over 10x in W theta* - y."""
+    robot, run = friction_run
+    fr = FilteredRegressor(robot, None, 1.0, paper.LAM_F, DT, friction="coulomb+viscous")
+    pi = fr.regressor.standard_parameters(viscous=VISCOUS, coulomb=COULOMB)
+    theta = fr.parametrization.from_standard(pi)
+    W, y = _replay(fr, run)
+    exact = np.abs(np.einsum("knd,d->kn", W[:, 0], theta) - y[:, 0])[run.t > 0.1].max()
+    fr._coulomb = False  # the plain trapezoid, as beta's
+    W, y = _replay(fr, run)
+    trapezoid = np.abs(np.einsum("knd,d->kn", W[:, 0], theta) - y[:, 0])[run.t > 0.1].max()
+    assert trapezoid > 10.0 * exact
+
+
+@pytest.mark.parametrize("name", ["kinova", "rrp_3dof"])
+def test_friction_identity_on_continuous_and_prismatic_joints(name: str) -> None:
+    """Continuous and prismatic joints with armature and friction: |W theta* - y| <= 1e-6 |y|."""
+    rng = np.random.default_rng(8)
+    plain = fp.load_robot(name)
+    robot = plain.with_armature(rng.uniform(0.01, 0.1, plain.nv))
+    viscous, coulomb = rng.uniform(0.2, 1.0, (2, robot.nv))
+    ctrl = ComputedTorqueController(robot, 10.0, 5.0)
+    centre = robot.random_configuration(rng)
+    amplitude = 0.1 + 0.2 * rng.random(robot.nv)
+
+    def traj(t: float):
+        q = robot.integrate(centre, amplitude * np.sin(3.0 * t))
+        return q, 3.0 * amplitude * np.cos(3.0 * t), -9.0 * amplitude * np.sin(3.0 * t)
+
+    def friction(v: np.ndarray) -> np.ndarray:
+        return friction_torque(v, viscous=viscous, coulomb=coulomb)
+
+    run = run_closed_loop(robot, ctrl, traj, 1.2, 2e-4, q0=centre, v0=traj(0.0)[1], substeps=4,
+                          friction=friction)  # fmt: skip
+    fr = FilteredRegressor(
+        robot, None, [1.0, 0.6], 50.0, 2e-4, friction="viscous+coulomb", armature="identify"
+    )
+    pi = fr.regressor.standard_parameters(viscous=viscous, coulomb=coulomb)
+    W, y = _replay(fr, run)
+    residual = np.einsum("kjnd,d->kjn", W, fr.parametrization.from_standard(pi)) - y
+    assert np.abs(residual).max() <= 1e-6 * np.abs(y).max()

@@ -166,3 +166,53 @@ def test_samples_must_be_a_positive_integer(samples):
     """Samples that is not an integer >= 1 gives ParameterError."""
     with pytest.raises(ParameterError, match="samples"):
         fp.BaseParameters(setup("planar_2link")[0], samples=samples)
+
+
+# ------------------------------------------------------------ friction and armature columns
+@pytest.mark.parametrize("name", ["planar_2link", "rrp_3dof", "ur5", "panda", "kinova"])
+def test_base_identity_holds_with_friction_and_armature(name):
+    """Y pi == project(Y) from_standard(pi) for every regressor, with every per-joint column."""
+    robot = fp.load_robot(name)
+    options = {"friction": "viscous+coulomb+offset", "armature": "identify"}
+    base = fp.BaseParameters(robot, **options)
+    reg = fp.Regressor(robot, **options)
+    rng = np.random.default_rng(5)
+    pi = rng.uniform(-1.0, 1.0, reg.nparams)
+    theta = base.from_standard(pi)
+    assert base.nparams == reg.nparams
+    for _ in range(10):
+        q = robot.random_configuration(rng)
+        v, vr, ar = rng.standard_normal((3, robot.nv))
+        for Y in (reg.slotine_li(q, v, vr, ar), reg.momentum(q, v), reg.beta(q, v)):
+            scale = max(1.0, float(np.abs(Y @ pi).max()))
+            np.testing.assert_allclose(base.project(Y) @ theta, Y @ pi, atol=1e-9 * scale)
+
+
+def test_per_joint_terms_regroup_where_the_dynamics_cannot_tell_them_apart():
+    """Friction never regroups; UR5's first two armatures regroup (coefficient 1), four stay."""
+    ur5 = fp.load_robot("ur5")
+    plain = fp.BaseParameters(ur5).dim
+    assert fp.BaseParameters(ur5, friction="viscous+coulomb").dim == plain + 2 * ur5.nv
+    base = fp.BaseParameters(ur5, armature="identify")
+    reg = fp.Regressor(ur5, armature="identify")
+    assert base.dim == plain + ur5.nv - 2
+    for joint in range(ur5.nv):
+        column = reg.nrigid + joint
+        rows = np.flatnonzero(base.regrouping[:, column])
+        if joint < 2:
+            assert column not in base.independent
+            assert all(base.independent[r] < reg.nrigid for r in rows)
+            np.testing.assert_allclose(base.regrouping[rows, column], 1.0, rtol=1e-12)
+        else:
+            assert column in base.independent
+            assert base.names[int(rows[0])] == f"{ur5.joint_names[joint]}.armature"
+
+
+def test_standard_parameters_with_terms_are_the_identity():
+    """StandardParameters with terms: identity of size nparams, names from the regressor."""
+    robot = fp.load_robot("planar_2link")
+    std = fp.StandardParameters(robot, friction="coulomb", armature="identify")
+    reg = fp.Regressor(robot, friction="coulomb", armature="identify")
+    assert std.dim == std.nparams == reg.nparams
+    assert std.names == reg.names
+    assert std.terms == reg.terms

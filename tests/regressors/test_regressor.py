@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 import fracpin as fp
-from fracpin.errors import DimensionError, NonFiniteError
+from fracpin.errors import DimensionError, NonFiniteError, ParameterError
+from fracpin.regressors.joint_terms import friction_torque
 from fracpin.robots.catalog import robot_urdf_path
 
 IDENTITY_ROBOTS = ["planar_2link", "planar_2link_vertical", "rrp_3dof", "panda", "ur5", "kinova"]
@@ -230,3 +231,105 @@ def test_nan_anywhere_raises_even_with_zeros_elsewhere(method, position):
     args[position][1] = np.nan
     with pytest.raises(NonFiniteError):
         getattr(reg, method)(*args)
+
+
+# ------------------------------------------------------------ friction and armature columns
+TERM_ROBOTS = ["planar_2link", "rrp_3dof", "panda", "ur5", "kinova"]
+ALL_TERMS = "viscous+coulomb+offset"
+
+
+@functools.cache
+def robot_with_terms(name: str) -> tuple[fp.Robot, fp.Regressor, np.ndarray, dict]:
+    """A robot whose model has an armature, its regressor with every column, pi and the terms."""
+    rng = np.random.default_rng(11)
+    plain = fp.load_robot(name)
+    coefficients = {
+        "armature": rng.uniform(0.01, 0.1, plain.nv),
+        "viscous": rng.uniform(0.1, 1.0, plain.nv),
+        "coulomb": rng.uniform(0.1, 1.0, plain.nv),
+        "offset": rng.uniform(-0.5, 0.5, plain.nv),
+    }
+    robot = fp.load_robot(name, armature=coefficients["armature"])
+    reg = fp.Regressor(robot, friction=ALL_TERMS, armature="identify")
+    pi = reg.standard_parameters(**{k: coefficients[k] for k in ("viscous", "coulomb", "offset")})
+    return robot, reg, pi, coefficients
+
+
+def _friction(c: dict, v: np.ndarray) -> np.ndarray:
+    return friction_torque(v, viscous=c["viscous"], coulomb=c["coulomb"], offset=c["offset"])
+
+
+@pytest.mark.parametrize("name", TERM_ROBOTS)
+def test_slotine_li_with_terms_adds_armature_and_friction_at_vr(name):
+    """slotine_li @ pi == M a_r + C v_r + g + I_a a_r + F(v_r) (M from crba, armature included)."""
+    robot, reg, pi, c = robot_with_terms(name)
+    worst = 0.0
+    for q, v, vr, ar in random_states(robot, 21, 20):
+        # crba has the armature on its diagonal: M + I_a
+        expected = robot.mass_matrix(q) @ ar + robot.coriolis_matrix(q, v) @ vr + robot.gravity(q)
+        worst = max(worst, rel_err(reg.slotine_li(q, v, vr, ar) @ pi, expected + _friction(c, vr)))
+    assert worst < 1e-9
+
+
+@pytest.mark.parametrize("name", TERM_ROBOTS)
+def test_torque_momentum_beta_with_terms(name):
+    """Torque = rnea + F(v), momentum = (M + I_a) v, beta = C^T v - g - F(v); one call agrees."""
+    robot, reg, pi, c = robot_with_terms(name)
+    worst = 0.0
+    for q, v, _, a in random_states(robot, 22, 20):
+        M, C, g = robot.mass_matrix(q), robot.coriolis_matrix(q, v), robot.gravity(q)
+        F = _friction(c, v)
+        worst = max(worst, rel_err(reg.torque(q, v, a) @ pi, robot.inverse_dynamics(q, v, a) + F))
+        worst = max(worst, rel_err(reg.momentum(q, v) @ pi, M @ v))
+        worst = max(worst, rel_err(reg.beta(q, v) @ pi, C.T @ v - g - F))
+        momentum, beta = reg.momentum_beta(q, v)
+        np.testing.assert_array_equal(momentum, reg.momentum(q, v))
+        np.testing.assert_array_equal(beta, reg.beta(q, v))
+        np.testing.assert_array_equal(reg.torque(q, v, a), reg.slotine_li(q, v, v, a))
+        assert not reg.gravity(q)[:, reg.nrigid :].any()
+    assert worst < 1e-9
+
+
+def test_terms_append_columns_after_the_rigid_body_ones():
+    """The rigid-body columns are those of the plain regressor; the names follow the columns."""
+    robot, reg, _, _ = robot_with_terms("ur5")
+    plain = fp.Regressor(robot)
+    assert reg.nrigid == plain.nparams == 10 * robot.nbodies
+    assert reg.nparams == reg.nrigid + 4 * robot.nv
+    assert len(reg.names) == reg.nparams
+    assert reg.names[reg.nrigid] == f"{robot.joint_names[0]}.armature"
+    assert reg.names[-1] == f"{robot.joint_names[-1]}.offset"
+    q, v, _, a = next(random_states(robot, 23, 1))
+    for got, expected in [
+        (reg.torque(q, v, a), plain.torque(q, v, a)),
+        (reg.beta(q, v), plain.beta(q, v)),
+        (reg.momentum_beta(q, v)[1], plain.momentum_beta(q, v)[1]),
+    ]:
+        np.testing.assert_array_equal(got[:, : reg.nrigid], expected)
+
+
+def test_identified_armature_is_not_a_known_term():
+    """With armature='identify', armature_torque is zero and the default pi holds robot.armature."""
+    robot, reg, _, c = robot_with_terms("rrp_3dof")
+    np.testing.assert_array_equal(reg.armature_torque(np.ones(robot.nv)), np.zeros(robot.nv))
+    pi = reg.standard_parameters()
+    np.testing.assert_allclose(reg.terms.split(pi[reg.nrigid :])["armature"], c["armature"])
+    known = fp.Regressor(robot, friction="viscous")
+    np.testing.assert_allclose(known.armature_torque(np.ones(robot.nv)), c["armature"])
+    with pytest.raises(ParameterError, match="coulomb"):
+        known.standard_parameters(coulomb=1.0)
+
+
+def test_terms_batch_and_checks():
+    """Batch forms carry the new columns; bad keywords raise ParameterError."""
+    robot, reg, _, _ = robot_with_terms("kinova")
+    states = list(random_states(robot, 24, 3))
+    q = np.array([s[0] for s in states])
+    v = np.array([s[1] for s in states])
+    Y = reg.torque_batch(q, v, v)
+    assert Y.shape == (3, robot.nv, reg.nparams)
+    np.testing.assert_array_equal(Y[1], reg.torque(q[1], v[1], v[1]))
+    with pytest.raises(ParameterError, match="friction"):
+        fp.Regressor(robot, friction="stiction")
+    with pytest.raises(ParameterError, match="armature"):
+        fp.Regressor(robot, armature="unknown")

@@ -11,7 +11,15 @@ import numpy as np
 import pytest
 
 import fracpin as fp
-from fracpin.studies.experiment import prepare, summarize
+from _closed_loop import run_closed_loop
+from fracpin.errors import ParameterError
+from fracpin.regressors.joint_terms import friction_torque
+from fracpin.studies.experiment import (
+    held_out_scoring,
+    held_out_torque_error,
+    prepare,
+    summarize,
+)
 
 DURATION = 20.0
 DT = 1e-3
@@ -44,3 +52,76 @@ def test_base_parameters_converge_from_a_wrong_model(name):
     assert summary["held_out_torque_error"] <= 0.02
     assert summary["tracking_rms_max"] <= 1e-3
     assert np.all(np.isfinite(result.theta))
+
+
+VISCOUS, COULOMB = 1.0, 0.5
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("friction", "armature", "duration"),
+    [("viscous+coulomb", "identify", 20.0), (None, "known", 5.0)],
+)
+def test_friction_and_armature_identified_on_a_plant_of_their_kind(friction, armature, duration):
+    """UR5 with armature, viscous + Coulomb: held-out <= 0.05 % with the columns, > 1 % without."""
+    rng = np.random.default_rng(0)
+    ur5 = fp.load_robot("ur5")
+    plant = ur5.with_armature(rng.uniform(0.01, 0.1, ur5.nv))
+    setup = prepare(
+        plant,
+        dt=DT,
+        seed=0,
+        maxiter=10,
+        friction=friction,
+        armature=armature,
+        true_friction={"viscous": VISCOUS, "coulomb": COULOMB},
+    )
+
+    def plant_friction(v):
+        return friction_torque(v, viscous=VISCOUS, coulomb=COULOMB)
+
+    run_closed_loop(plant, setup.controller, setup.trajectory, duration, DT, q0=setup.q0,
+                    substeps=5, friction=plant_friction)  # fmt: skip
+    theta = setup.controller.theta
+    error = held_out_torque_error(plant, theta, **held_out_scoring(setup))
+    initial = held_out_torque_error(plant, setup.theta0, **held_out_scoring(setup))
+    print(friction, armature, {"held_out_initial": initial, "held_out": error})
+    assert initial > 0.05
+    if friction is not None:
+        assert error <= 5e-4
+        parameter_error = np.linalg.norm(theta - setup.theta_true) / np.linalg.norm(
+            setup.theta_true
+        )
+        assert parameter_error <= 1e-2
+    else:  # the same plant without the columns: the rigid-body fit absorbs the friction
+        assert error > 1e-2
+
+
+def test_prepare_with_friction_columns_starts_from_zero_friction():
+    """With friction and armature columns, prepare starts them at zero and keeps the truth."""
+    rng = np.random.default_rng(1)
+    plant = fp.load_robot("planar_2link").with_armature(rng.uniform(0.01, 0.1, 2))
+    setup = prepare(
+        plant,
+        trajectory="cosine",
+        friction="viscous+coulomb",
+        armature="identify",
+        true_friction={"viscous": [1.0, 2.0], "coulomb": 0.5},
+    )
+    ctrl = setup.controller
+    assert ctrl.friction == "viscous+coulomb"
+    assert ctrl.armature is None
+    assert not np.any(setup.model.armature)
+    names = ctrl.parameter_names
+    terms = {n: i for i, n in enumerate(names) if n.split(".")[-1] in ("viscous", "coulomb")}
+    assert len(terms) == 4
+    assert all(setup.theta0[i] == 0.0 for i in terms.values())
+    assert setup.theta_true[terms["joint2.viscous"]] == 2.0
+    assert setup.theta_true[terms["joint1.coulomb"]] == 0.5
+    assert setup.info["friction"] == "viscous+coulomb"
+    assert setup.info["armature"] == "identify"
+    # the true parameters predict the plant: zero held-out error
+    scoring = held_out_scoring(setup)
+    assert held_out_torque_error(plant, setup.theta_true, **scoring) < 1e-12
+    with pytest.raises(ParameterError, match="true_friction"):
+        prepare(plant, trajectory="cosine", true_friction={"stiction": 1.0})

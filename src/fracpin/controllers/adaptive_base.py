@@ -12,9 +12,14 @@ analysed with :math:`V = \tfrac12 s^T M s + \tfrac12 \tilde\theta^T P^{-1}
 in :math:`V` is the *plant's*, :math:`s^T M s = s^T Y_p(q, s)\,\theta^*`
 (momentum regressor), so ``V`` needs only the true parameters, not the plant.
 
-Armature. A known rotor inertia :math:`I_a` (``robot.armature``) is not in the
-regressors; the controllers add the known term :math:`I_a \ddot q_r` to the
-torque and :math:`s^T I_a s` to :math:`s^T M s`.
+Friction and armature. With ``friction=...`` and/or ``armature="identify"``
+they are parameters like the rigid-body ones: columns of every regressor
+(:mod:`fracpin.regressors.joint_terms`), regrouped into the base parameters, adapted by
+the same law. A known rotor inertia :math:`I_a` (``robot.armature`` with
+``armature="known"``) is not in the regressors; the controllers add the known
+term :math:`I_a \ddot q_r` to the torque and :math:`s^T I_a s` to
+:math:`s^T M s`. :meth:`AdaptiveControllerBase.predict` gives the torque the
+current estimate predicts for any motion (feedforward, validation).
 """
 
 from __future__ import annotations
@@ -24,7 +29,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..regressors.parametrization import projector, resolve_parametrization
+from ..regressors.parametrization import projector, resolve_model
 from ..regressors.regressor import Regressor
 from ..robots.robot import Robot, require_robot
 from ..types import Diagnostics, FloatArray
@@ -45,6 +50,10 @@ class AdaptiveControllerBase:
         theta_true: True parameters, shape (dim,), for the ``theta_error`` and ``V``
             diagnostics only (never used by the control law).
         dt: Control period [s].
+        friction: Friction parameters: ``None``, ``"viscous"``, ``"coulomb"`` or
+            ``"viscous+coulomb"`` (``"+offset"``: a constant torque per joint).
+        armature: ``"known"`` (``robot.armature`` as a known term) or
+            ``"identify"`` (one parameter per joint, started at ``robot.armature``).
     """
 
     def __init__(
@@ -58,21 +67,25 @@ class AdaptiveControllerBase:
         theta0: ArrayLike | None = None,
         theta_true: ArrayLike | None = None,
         dt: float,
+        friction: str | None = None,
+        armature: str = "known",
     ) -> None:
-
         self.robot = require_robot(robot, type(self).__name__)
         self.nv = int(robot.nv)
         self.surface = SlidingSurface(robot, Lambda)
         self.Lambda = self.surface.Lambda
         self.KD = as_gain(KD, self.nv, "KD")
         self.dt = positive_scalar(dt, "dt")
-        self.parametrization = resolve_parametrization(robot, parametrization)
+        self.regressor: Regressor
+        self.regressor, self.parametrization = resolve_model(
+            robot, parametrization, friction=friction, armature=armature
+        )
         self.dim = int(self.parametrization.dim)
         self.project = projector(self.parametrization)
         self.Gamma = as_gain(Gamma, self.dim, "Gamma")
-        self.regressor: Regressor = Regressor(robot)
         if theta0 is None:
-            start = self.parametrization.from_standard(np.asarray(robot.parameters, dtype=float))
+            # the model's own parameters (armature too, when identified); friction: zero
+            start = self.parametrization.from_standard(self.regressor.standard_parameters())
             self.theta0 = np.asarray(start, dtype=float).copy()
         else:
             self.theta0 = as_vector(theta0, self.dim, "theta0").copy()
@@ -81,8 +94,21 @@ class AdaptiveControllerBase:
         )
         self._theta = self.theta0.copy()
         self._last: Diagnostics = {}
-        armature = np.asarray(getattr(robot, "armature", np.zeros(self.nv)), dtype=float)
-        self.armature: FloatArray | None = armature.copy() if np.any(armature) else None
+        known = np.asarray(getattr(robot, "armature", np.zeros(self.nv)), dtype=float)
+        identified = self.regressor.terms.armature
+        self.armature: FloatArray | None = (
+            known.copy() if np.any(known) and not identified else None
+        )
+
+    @property
+    def friction(self) -> str | None:
+        """The friction kinds identified (``"viscous+coulomb"``...), or ``None``."""
+        return self.regressor.terms.options()["friction"]
+
+    @property
+    def parameter_names(self) -> list[str]:
+        """Name of every parameter of ``theta`` (rigid-body, then friction and armature)."""
+        return list(self.parametrization.names)
 
     @property
     def theta(self) -> FloatArray:
@@ -98,6 +124,27 @@ class AdaptiveControllerBase:
         """Return the estimate to ``theta0`` and forget the last step."""
         self._theta = self.theta0.copy()
         self._last = {}
+
+    def predict(self, q: ArrayLike, v: ArrayLike, a: ArrayLike) -> FloatArray:
+        r"""Return the torque the current estimate predicts for a motion [N m].
+
+        :math:`\hat\tau = Y(q, v, a)\,\hat\theta + I_a a` (the known armature,
+        if any): rigid body, and friction and armature when identified. No
+        feedback term; the controller's state does not change.
+
+        Args:
+            q: Configuration ``(nq,)``.
+            v: Velocity ``(nv,)`` [rad/s].
+            a: Acceleration ``(nv,)`` [rad/s^2].
+
+        Returns:
+            The torque ``(nv,)``.
+        """
+        Y = self.project(self.regressor.torque(q, v, a))
+        tau = Y @ self._theta
+        if self.armature is not None:
+            tau += self.armature * np.asarray(a, dtype=float)
+        return np.asarray(tau, dtype=float)
 
     def sl_regressor(self, ref: TrackingState) -> FloatArray:
         r"""Slotine–Li regressor :math:`Y(q, \dot q, \dot q_r, \ddot q_r)`, shape (nv, dim)."""

@@ -105,6 +105,9 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
             against the residual each order carries) or ``"excitation"`` (raw PE).
         integration: Adaptation step: ``"midpoint"`` (second order) or
             ``"implicit_euler"`` (first order).
+        friction: Friction parameters to identify: ``None``, ``"viscous"``,
+            ``"coulomb"``, ``"viscous+coulomb"`` (``"+offset"``: a constant per joint).
+        armature: ``"known"`` or ``"identify"`` (rotor inertias as parameters).
 
     Example:
         >>> ctrl = CompositeAdaptiveController(
@@ -138,6 +141,8 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
         prefilter: float | str | None = "auto",
         order_criterion: str = "noise",
         integration: str = "midpoint",
+        friction: str | None = None,
+        armature: str = "known",
     ) -> None:
         super().__init__(
             robot,
@@ -148,6 +153,8 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
             theta0=theta0,
             theta_true=theta_true,
             dt=dt,
+            friction=friction,
+            armature=armature,
         )
         if alpha is not None and alphas is not None:
             raise ParameterError(

@@ -38,6 +38,9 @@ class SlotineLiController(AdaptiveControllerBase):
         theta0: Initial estimate (``None``: the model's own parameters).
         theta_true: True parameters, for diagnostics only.
         dt: Control period [s].
+        friction: Friction parameters: ``None``, ``"viscous"``, ``"coulomb"``,
+            ``"viscous+coulomb"`` (friction at the reference velocity :math:`v_r`).
+        armature: ``"known"`` or ``"identify"``.
 
     Example:
         >>> ctrl = SlotineLiController(robot, 20.0, 300.0, Gamma=1.0, dt=2e-4)
@@ -55,6 +58,8 @@ class SlotineLiController(AdaptiveControllerBase):
         *,
         dt: float,
         theta_true: ArrayLike | None = None,
+        friction: str | None = None,
+        armature: str = "known",
     ) -> None:
         super().__init__(
             robot,
@@ -65,6 +70,8 @@ class SlotineLiController(AdaptiveControllerBase):
             theta0=theta0,
             theta_true=theta_true,
             dt=dt,
+            friction=friction,
+            armature=armature,
         )
         self._Gamma_inv: FloatArray = np.asarray(np.linalg.inv(self.Gamma), dtype=float)
 

@@ -36,8 +36,7 @@ import scipy.optimize
 from numpy.typing import ArrayLike
 
 from ..errors import ExcitationWarning, FracpinWarning, ParameterError, TrajectoryError
-from ..regressors.parametrization import BaseParameters, Parametrization
-from ..regressors.regressor import Regressor
+from ..regressors.parametrization import BaseParameters, Parametrization, regressor_for
 from ..robots.robot import Robot
 from ..trajectories import (
     FourierSeries,
@@ -114,8 +113,8 @@ class ExcitationResult:
 def _regressor_tools(
     robot: Robot, parametrization: Parametrization | None
 ) -> tuple[Any, Parametrization]:
-
-    return Regressor(robot), parametrization or BaseParameters(robot)
+    param = parametrization or BaseParameters(robot)
+    return regressor_for(robot, param), param
 
 
 def stacked_regressor(

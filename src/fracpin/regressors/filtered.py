@@ -40,10 +40,18 @@ before. Its corner defaults to :math:`\omega_c = \lambda` (numerically, in
 rad/s: the corner of the :math:`\alpha = 1` filter); ``prefilter=None``
 turns it off (the paper's filter alone).
 
-Armature. A known rotor inertia :math:`I_a` (``robot.armature``, not part of
-the regressors) adds :math:`I_a \ddot q = \frac{d}{dt}(I_a \dot q)` to the
-torque; its filtered value is removed from ``y`` the same way, from the
-velocity difference over the period.
+Armature and friction. Identified (``armature="identify"``, ``friction=...``),
+they are columns of the regressors: the armature in the momentum,
+:math:`p = (M + I_a)\dot q`, friction :math:`F(\dot q)` in beta
+(:math:`\beta = C^T\dot q - g - F`), so friction is filtered directly, by the
+same trapezoid as beta, except the Coulomb term: its period mean is the exact
+mean of :math:`\sigma(\dot q)` for a velocity linear over the period
+(:func:`~fracpin.regressors.joint_terms.coulomb_sign_mean`), so a zero crossing inside a
+period costs no more than a smooth stretch. A known rotor inertia :math:`I_a` (``robot.armature``
+with ``armature="known"``, not part of the regressors) adds
+:math:`I_a \ddot q = \frac{d}{dt}(I_a \dot q)` to the torque; its filtered
+value is removed from ``y`` the same way, from the velocity difference over
+the period.
 """
 
 from __future__ import annotations
@@ -59,7 +67,7 @@ from ..fractional.prefilter import Prefilter
 from ..robots.robot import Robot, require_robot
 from ..types import FloatArray
 from ..validation import as_orders, as_vector, check_choice, positive_scalar
-from .parametrization import projector, resolve_parametrization
+from .parametrization import projector, resolve_model
 from .regressor import Regressor
 
 
@@ -94,6 +102,9 @@ class FilteredRegressor:
         dt: Sample period [s].
         regressor: A :class:`~fracpin.regressors.regressor.Regressor` of ``robot`` to share
             (built if ``None``).
+        friction: Friction columns (``None``, ``"viscous"``, ``"coulomb"``,
+            ``"viscous+coulomb"``), for the regressor built here.
+        armature: ``"known"`` (removed from ``y`` as a known term) or ``"identify"``.
         filter_options: Extra keyword arguments for
             :class:`~fracpin.fractional.FilterBank` (method, tolerance...).
         prefilter: Corner :math:`\omega_c` [rad/s] of the prefilter applied to both
@@ -115,6 +126,8 @@ class FilteredRegressor:
         dt: float,
         *,
         regressor: Regressor | None = None,
+        friction: str | None = None,
+        armature: str = "known",
         filter_options: Mapping[str, Any] | None = None,
         prefilter: float | str | None = "auto",
         prefilter_order: int = 2,
@@ -126,14 +139,14 @@ class FilteredRegressor:
         self.alphas = as_orders(alphas)
         self.lam = positive_scalar(lam, "lam")
         self.dt = positive_scalar(dt, "dt")
-        if regressor is None:
-            regressor = Regressor(robot)
-        self.regressor = regressor
+        self.regressor, self.parametrization = resolve_model(
+            robot, parametrization, friction=friction, armature=armature, regressor=regressor
+        )
+        regressor = self.regressor
         # one call sharing the kinematics when the Regressor offers it
         self._momentum_beta = getattr(
             regressor, "momentum_beta_trusted", getattr(regressor, "momentum_beta", None)
         )
-        self.parametrization = resolve_parametrization(robot, parametrization)
         self.dim = int(self.parametrization.dim)
         self._project = projector(self.parametrization)
         options = {"shape": (self.nv, self.dim + 1), **dict(filter_options or {})}
@@ -144,9 +157,13 @@ class FilteredRegressor:
         )
         self._input = np.zeros((self.nv, self.dim + 1))
         self._previous: FloatArray | None = None
-        armature = np.asarray(getattr(robot, "armature", np.zeros(self.nv)), dtype=float)
-        self._armature = armature.copy() if np.any(armature) else None
+        known = np.asarray(robot.armature, dtype=float)
+        terms = regressor.terms
+        self._armature = known.copy() if np.any(known) and not terms.armature else None
         self._previous_v = np.zeros(self.nv)
+        self._coulomb = "coulomb" in terms.friction
+        self._nrigid = regressor.nrigid
+        self._correction = np.zeros((self.nv, regressor.nparams))
         self._zero_W = np.zeros((len(self.alphas), self.nv, self.dim))
         self._zero_y = np.zeros((len(self.alphas), self.nv))
 
@@ -200,7 +217,7 @@ class FilteredRegressor:
         previous = self._previous
         self._previous = momentum + beta
         previous_v = self._previous_v
-        self._previous_v = v
+        self._previous_v = v.copy()
         if previous is None:
             self.bank.reset()
             if self.prefilter is not None:
@@ -210,6 +227,11 @@ class FilteredRegressor:
         head = u[:, : self.dim]
         np.subtract(momentum, beta, out=head)
         head -= previous
+        if self._coulomb:
+            # exact mean of the Coulomb sign over the period (linear velocity), not its trapezoid
+            correction = self._correction
+            correction[:, self._nrigid :] = self.regressor.terms.period_correction(previous_v, v)
+            head += project(correction)
         u[:, self.dim] = tau_applied
         if self._armature is not None:
             u[:, self.dim] -= self._armature * (v - previous_v) * (1.0 / self.dt)

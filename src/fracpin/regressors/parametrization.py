@@ -33,15 +33,13 @@ from ..errors import DimensionError, ParameterError
 from ..robots.robot import Robot, require_robot
 from ..types import FloatArray
 from ..validation import as_array, as_float, as_rng, as_vector
-from .regressor import Regressor
+from .joint_terms import COULOMB_SMOOTHING, JointTerms
+from .regressor import PARAMETER_NAMES, Regressor, standard_names
 
 RANK_TOLERANCE = 1e-8
 """Relative threshold on ``|R_ii| / |R_00|`` below which a column is dependent."""
 
 _QR_BLOCK_ROWS = 32
-
-PARAMETER_NAMES = ("m", "mx", "my", "mz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
-"""Names of a body's 10 standard parameters, Pinocchio order (about the joint origin)."""
 
 
 @runtime_checkable
@@ -64,18 +62,21 @@ class Parametrization(Protocol):
         ...
 
 
-def standard_names(robot: Robot) -> list[str]:
-    """Return ``"<joint>.<parameter>"`` for each of the robot's standard parameters."""
-    return [f"{joint}.{name}" for joint in robot.joint_names for name in PARAMETER_NAMES]
-
-
 class _Linear:
     """Shared implementation: ``theta = K pi``, ``Y_theta = Y E``."""
 
-    def __init__(self, robot: Robot, K: FloatArray, E: FloatArray, names: list[str]) -> None:
+    def __init__(
+        self,
+        robot: Robot,
+        K: FloatArray,
+        E: FloatArray,
+        names: list[str],
+        terms: JointTerms | None = None,
+    ) -> None:
         require_robot(robot, type(self).__name__)
         self.robot = robot
-        self.nparams = 10 * robot.nbodies
+        self.terms = terms if terms is not None else JointTerms.from_options(robot)
+        self.nparams = int(K.shape[1])
         self.dim = int(K.shape[0])
         self.names = list(names)
         self.regrouping: FloatArray = K
@@ -110,16 +111,28 @@ class _Linear:
 
 
 class StandardParameters(_Linear):
-    """The identity parametrization: ``theta = pi`` (10 per body).
+    r"""The identity parametrization: ``theta = pi`` (10 per body, then the per-joint terms).
 
     Args:
         robot: The robot.
+        friction: Friction columns (see :class:`~fracpin.regressors.regressor.Regressor`).
+        armature: ``"known"`` or ``"identify"``.
+        coulomb_smoothing: :math:`\varepsilon` of the Coulomb sign [rad/s].
     """
 
-    def __init__(self, robot: Robot) -> None:
+    def __init__(
+        self,
+        robot: Robot,
+        *,
+        friction: str | None = None,
+        armature: str = "known",
+        coulomb_smoothing: float = COULOMB_SMOOTHING,
+    ) -> None:
         require_robot(robot, "StandardParameters")
-        n = 10 * robot.nbodies
-        super().__init__(robot, np.eye(n), np.eye(n), standard_names(robot))
+        terms = JointTerms.from_options(robot, friction, armature, coulomb_smoothing)
+        n = 10 * robot.nbodies + terms.count
+        names = standard_names(robot) + terms.names
+        super().__init__(robot, np.eye(n), np.eye(n), names, terms)
 
 
 def sample_states(
@@ -138,10 +151,19 @@ def sample_states(
 
 
 class BaseParameters(_Linear):
-    """Base (identifiable) parameters by QR with column pivoting (Gautier).
+    r"""Base (identifiable) parameters by QR with column pivoting (Gautier).
+
+    With friction or ``armature="identify"``, the per-joint columns are
+    stacked with the rigid-body ones, so that terms they cannot be told apart
+    from regroup (e.g. the armature of a first, vertical joint with the
+    ``Izz`` of its body; the offset of a vertical prismatic joint with the
+    masses it lifts).
 
     Args:
         robot: The robot.
+        friction: Friction columns (see :class:`~fracpin.regressors.regressor.Regressor`).
+        armature: ``"known"`` or ``"identify"``.
+        coulomb_smoothing: :math:`\varepsilon` of the Coulomb sign [rad/s].
         samples: Number of random states stacked (default: enough for
             ``4 * nparams`` rows, at least 50).
         rng: Seed or generator of the states (default 0: reproducible).
@@ -163,12 +185,18 @@ class BaseParameters(_Linear):
         self,
         robot: Robot,
         *,
+        friction: str | None = None,
+        armature: str = "known",
+        coulomb_smoothing: float = COULOMB_SMOOTHING,
         samples: int | None = None,
         rng: np.random.Generator | int | None = 0,
         rank_tolerance: float = RANK_TOLERANCE,
     ) -> None:
         require_robot(robot, "BaseParameters")
-        nparams = 10 * robot.nbodies
+        regressor = Regressor(
+            robot, friction=friction, armature=armature, coulomb_smoothing=coulomb_smoothing
+        )
+        nparams = regressor.nparams
         count = samples if samples is not None else max(50, -(-4 * nparams // robot.nv))
         if isinstance(count, bool) or not isinstance(count, int | np.integer) or count < 1:
             raise ParameterError(
@@ -185,16 +213,16 @@ class BaseParameters(_Linear):
                 expected="(0, 1)",
             )
         q, v, a = sample_states(robot, count, rng)
-        W = Regressor(robot).torque_batch(q, v, a).reshape(-1, nparams)
+        W = regressor.torque_batch(q, v, a).reshape(-1, nparams)
         K, independent = regroup(W, rank_tolerance)
         E = np.zeros((nparams, K.shape[0]))
         E[independent, np.arange(len(independent))] = 1.0
-        std = standard_names(robot)
+        std = regressor.names
         names = []
         for row, index in enumerate(independent):
             regrouped = np.count_nonzero(K[row]) > 1
             names.append(std[index] + ("+" if regrouped else ""))
-        super().__init__(robot, K, E, names)
+        super().__init__(robot, K, E, names, regressor.terms)
         self.independent: list[int] = [int(i) for i in independent]
         self.rank_tolerance = rank_tolerance
 
@@ -263,9 +291,9 @@ class LinearParametrization(_Linear):
         base: BaseParameters | None = None,
     ) -> None:
         require_robot(robot, "LinearParametrization")
-        nparams = 10 * robot.nbodies
-        matrix = as_array(G, (None, nparams), "G")
         base = base if base is not None else BaseParameters(robot)
+        nparams = base.nparams
+        matrix = as_array(G, (None, nparams), "G")
         if matrix.shape[0] != base.dim:
             raise ParameterError(
                 f"G has {matrix.shape[0]} rows but the robot has {base.dim} base parameters",
@@ -289,7 +317,8 @@ class LinearParametrization(_Linear):
                 value=matrix,
             )
         E = base.projection @ np.linalg.inv(T)
-        super().__init__(robot, matrix, E, names or [f"theta{i + 1}" for i in range(base.dim)])
+        names = names or [f"theta{i + 1}" for i in range(base.dim)]
+        super().__init__(robot, matrix, E, names, base.terms)
         self.base = base
         self.to_base: FloatArray = T
 
@@ -314,22 +343,41 @@ def projector(parametrization: Any) -> Callable[[FloatArray], FloatArray]:
     return lambda Y: np.asarray(parametrization.project(Y), dtype=float)
 
 
-def resolve_parametrization(robot: Robot, parametrization: Any) -> Parametrization:
+def regressor_for(robot: Robot, parametrization: object) -> Regressor:
+    """Return a new :class:`~fracpin.regressors.regressor.Regressor` of a parametrization's columns.
+
+    Its per-joint terms are those of ``parametrization.terms`` (none if it has no ``terms``).
+    """
+    terms = getattr(parametrization, "terms", None)
+    if isinstance(terms, JointTerms):
+        return Regressor(robot, **terms.options())
+    return Regressor(robot)
+
+
+def resolve_parametrization(
+    robot: Robot, parametrization: Any, regressor: Regressor | None = None
+) -> Parametrization:
     """Return the parametrization a controller works in.
 
     Args:
         robot: The controller's model.
         parametrization: ``None`` or ``"base"`` (base parameters), ``"standard"``
             (10 per body), or any object with ``dim``, ``project`` and ``from_standard``.
+        regressor: The regressor whose columns it maps: the base or standard
+            parameters get its per-joint terms (friction, armature), and a
+            given parametrization must map the same columns.
 
     Raises:
-        ParameterError: Anything else.
+        ParameterError: Anything else, or a parametrization of other columns.
     """
+    options = regressor.terms.options() if regressor is not None else {}
     if parametrization is None or (isinstance(parametrization, str) and parametrization == "base"):
-        return BaseParameters(robot)
+        return BaseParameters(robot, **options)
     if isinstance(parametrization, str) and parametrization == "standard":
-        return StandardParameters(robot)
+        return StandardParameters(robot, **options)
     if all(hasattr(parametrization, a) for a in ("dim", "project", "from_standard")):
+        if regressor is not None:
+            _check_columns(parametrization, regressor)
         return parametrization  # type: ignore[no-any-return, unused-ignore]
     raise ParameterError(
         f"parametrization must be None, 'base', 'standard' or a Parametrization,"
@@ -340,14 +388,73 @@ def resolve_parametrization(robot: Robot, parametrization: Any) -> Parametrizati
     )
 
 
+def _check_columns(parametrization: Any, regressor: Regressor) -> None:
+    """Raise unless ``parametrization`` maps the columns of ``regressor``."""
+    terms = getattr(parametrization, "terms", None)
+    nparams = getattr(parametrization, "nparams", regressor.nparams)
+    if (terms is not None and terms != regressor.terms) or nparams != regressor.nparams:
+        raise ParameterError(
+            f"the parametrization maps {nparams} standard parameters"
+            f" ({getattr(terms, 'options', dict)() or 'its own'}), but the regressor has"
+            f" {regressor.nparams} ({regressor.terms.options()}): build both with the same"
+            " friction and armature keywords",
+            name="parametrization",
+            value=parametrization,
+            expected=regressor.terms.options(),
+        )
+
+
+def resolve_model(
+    robot: Robot,
+    parametrization: Any,
+    *,
+    friction: str | None = None,
+    armature: str = "known",
+    regressor: Regressor | None = None,
+) -> tuple[Regressor, Parametrization]:
+    """Return the regressor and the parametrization of a controller or a filtered regressor.
+
+    The regressor is ``regressor`` if given, else one with the per-joint terms
+    of ``parametrization`` (an object that has ``terms``), else one with
+    ``friction`` and ``armature``; the parametrization then follows
+    :func:`resolve_parametrization`. Keywords left at their defaults follow the
+    parametrization or regressor given; others must agree with them.
+
+    Raises:
+        ParameterError: Bad keywords, or keywords that disagree with the
+            parametrization or regressor given.
+    """
+    asked = JointTerms.from_options(robot, friction, armature)
+    given = regressor
+    if given is None and isinstance(getattr(parametrization, "terms", None), JointTerms):
+        given = regressor_for(robot, parametrization)
+    if given is None:
+        given = Regressor(robot, friction=friction, armature=armature)
+    elif (friction is not None or armature != "known") and (
+        asked.friction,
+        asked.armature,
+    ) != (given.terms.friction, given.terms.armature):
+        raise ParameterError(
+            f"friction={friction!r}, armature={armature!r} disagree with the columns of the"
+            f" parametrization or regressor given ({given.terms.options()})",
+            name="friction",
+            value={"friction": friction, "armature": armature},
+            expected=given.terms.options(),
+        )
+    return given, resolve_parametrization(robot, parametrization, given)
+
+
 __all__ = [
+    "PARAMETER_NAMES",
     "RANK_TOLERANCE",
     "BaseParameters",
     "LinearParametrization",
     "Parametrization",
     "StandardParameters",
     "projector",
+    "regressor_for",
     "regroup",
+    "resolve_model",
     "resolve_parametrization",
     "sample_states",
     "standard_names",

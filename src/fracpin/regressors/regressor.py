@@ -25,9 +25,20 @@ S_k`, the rate of change of joint *k*'s axis, for every body that joint *k*
 moves) and the momentum :math:`I_b V_b` of each body is linear in its
 parameters (``jointBodyRegressor`` after a pass at :math:`(q, 0, v)`).
 
-Armature is a known term, not a parameter: add ``robot.armature * a`` (or
-``* v`` for the momentum) to ``Y @ pi`` to match
-:meth:`fracpin.robots.robot.Robot.inverse_dynamics`.
+Per-joint terms. With ``friction=...`` and/or ``armature="identify"`` the
+regressors get the columns of :class:`~fracpin.regressors.joint_terms.JointTerms`
+after the ``10 * nbodies`` rigid-body ones (viscous, Coulomb, offset
+friction; armature), and then, for ``pi`` from :meth:`Regressor.standard_parameters`:
+
+- ``torque``: :math:`Y\pi = (M + I_a) a + C v + g + F(v)`;
+- ``slotine_li``: :math:`Y\pi = (M + I_a) a_r + C v_r + g + F(v_r)`;
+- ``momentum``: :math:`Y\pi = (M + I_a) v`; ``beta``: :math:`C^T v - g - F(v)`;
+
+so that :math:`\tau = \dot p - \beta` still holds with friction. With
+``armature="known"`` (the default) the armature is a known term, not a
+parameter: add ``robot.armature * a`` (or ``* v`` for the momentum) to
+``Y @ pi`` to match :meth:`fracpin.robots.robot.Robot.inverse_dynamics`
+(:meth:`Regressor.armature_torque`).
 
 Each :class:`Regressor` owns its Pinocchio ``Data``, so two regressors of the
 same robot can be used from different threads.
@@ -45,25 +56,55 @@ from numpy.typing import ArrayLike
 from ..robots.robot import Robot, require_robot
 from ..types import FloatArray
 from ..validation import as_array, as_vector, check_finite
+from .joint_terms import COULOMB_SMOOTHING, JointTerms
 
 _F64 = np.dtype(np.float64)
 
 
+PARAMETER_NAMES = ("m", "mx", "my", "mz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
+"""Names of a body's 10 standard parameters, Pinocchio order (about the joint origin)."""
+
+
+def standard_names(robot: Robot) -> list[str]:
+    """Return ``"<joint>.<parameter>"`` for each of the robot's rigid-body parameters."""
+    return [f"{joint}.{name}" for joint in robot.joint_names for name in PARAMETER_NAMES]
+
+
 class Regressor:
-    """Exact regressors of a robot's dynamics, each ``(nv, 10*nbodies)``.
+    r"""Exact regressors of a robot's dynamics, each ``(nv, nparams)``.
 
     Args:
         robot: The robot (its kinematics matter, not its parameters).
+        friction: Friction columns: ``None``, ``"viscous"``, ``"coulomb"``,
+            ``"viscous+coulomb"`` (``"+offset"`` adds a constant per joint).
+        armature: ``"known"`` (``robot.armature`` is a known term, no column)
+            or ``"identify"`` (one armature column per joint).
+        coulomb_smoothing: :math:`\varepsilon` of the Coulomb sign
+            :math:`\tanh(v/\varepsilon)` [rad/s] (0: exact sign).
 
     Attributes:
         robot: The robot.
-        nparams: Number of standard parameters, ``10 * robot.nbodies``.
+        terms: The per-joint columns (:class:`~fracpin.regressors.joint_terms.JointTerms`).
+        nrigid: Number of rigid-body parameters, ``10 * robot.nbodies``.
+        nparams: Number of standard parameters, ``nrigid + terms.count``.
+        names: Name of every standard parameter.
     """
 
-    def __init__(self, robot: Robot) -> None:
+    def __init__(
+        self,
+        robot: Robot,
+        *,
+        friction: str | None = None,
+        armature: str = "known",
+        coulomb_smoothing: float = COULOMB_SMOOTHING,
+    ) -> None:
         require_robot(robot, "Regressor")
         self.robot = robot
-        self.nparams = 10 * robot.nbodies
+        self.terms = JointTerms.from_options(robot, friction, armature, coulomb_smoothing)
+        self.nrigid = 10 * robot.nbodies
+        self.nparams = self.nrigid + self.terms.count
+        self.names: list[str] = standard_names(robot) + self.terms.names
+        self._extended = self.terms.count > 0
         self._model = robot.model.copy()
         self._data = self._model.createData()
         self._model0 = robot.model.copy()
@@ -138,10 +179,22 @@ class Regressor:
         names = ("q", "v", "a")
         inputs, checked = self._inputs(q, v, a, names=names)
         Y = pin.computeJointTorqueRegressor(self._model, self._data, *inputs)
+        if self._extended:
+            Y = self._join(Y, self.terms.torque(inputs[1], inputs[2]))
         return self._finite(Y, inputs, checked, names)
+
+    def _join(self, Y: FloatArray, columns: FloatArray) -> FloatArray:
+        """Return ``[Y, columns]`` ``(nv, nparams)``: rigid-body then per-joint columns."""
+        out = np.empty((self._nv, self.nparams))
+        out[:, : self.nrigid] = Y
+        out[:, self.nrigid :] = columns
+        return out
 
     def slotine_li(self, q: ArrayLike, v: ArrayLike, vr: ArrayLike, ar: ArrayLike) -> FloatArray:
         r"""Return ``Y`` with :math:`Y\pi = M(q)a_r + C(q,v)v_r + g(q)`.
+
+        With per-joint columns, also :math:`+ I_a a_r + F(v_r)`: friction at
+        the reference velocity (see :meth:`fracpin.regressors.joint_terms.JointTerms.slotine_li`).
 
         Args:
             q: Configuration ``(nq,)``.
@@ -162,14 +215,21 @@ class Regressor:
         Y -= pin.computeJointTorqueRegressor(
             self._model0, self._data0, q, 0.5 * (v - vr), self._zero
         )
+        if self._extended:
+            return self._join(Y, self.terms.slotine_li(vr, ar))
         return Y
 
     def momentum(self, q: ArrayLike, v: ArrayLike) -> FloatArray:
-        r"""Return ``Y`` with :math:`Y\pi = M(q)v` (the generalized momentum, no armature)."""
+        r"""Return ``Y`` with :math:`Y\pi = M(q)v` (the generalized momentum).
+
+        The armature is in it (:math:`+ I_a v`) only with ``armature="identify"``.
+        """
         names = ("q", "v")
         inputs, checked = self._inputs(q, v, names=names)
         qq, vv = inputs
         Y = pin.computeJointTorqueRegressor(self._model0, self._data0, qq, self._zero, vv)
+        if self._extended:
+            Y = self._join(Y, self.terms.momentum(vv))
         return self._finite(Y, inputs, checked, names)
 
     def gravity(self, q: ArrayLike) -> FloatArray:
@@ -178,13 +238,16 @@ class Regressor:
         inputs, checked = self._inputs(q, names=names)
         zero = self._zero
         Y = pin.computeJointTorqueRegressor(self._model, self._data, inputs[0], zero, zero)
+        if self._extended:
+            Y = self._join(Y, self.terms.zeros())
         return self._finite(Y, inputs, checked, names)
 
     def beta(self, q: ArrayLike, v: ArrayLike) -> FloatArray:
         r"""Return ``Y`` with :math:`Y\pi = C(q,v)^T v - g(q)`.
 
         With :math:`p = M(q)v`, the dynamics read :math:`\tau = \dot p - \beta`,
-        which needs no joint acceleration.
+        which needs no joint acceleration. With friction columns,
+        :math:`Y\pi = C^T v - g - F(v)`, so that the identity still holds.
         """
         names = ("q", "v")
         inputs, checked = self._inputs(q, v, names=names)
@@ -193,7 +256,11 @@ class Regressor:
         qq, vv = inputs
         Y, _ = self._coriolis_transpose(qq, vv, with_momentum=False)
         zero = self._zero
-        Y -= pin.computeJointTorqueRegressor(self._model, self._data, qq, zero, zero)
+        Y[:, : self.nrigid] -= pin.computeJointTorqueRegressor(
+            self._model, self._data, qq, zero, zero
+        )
+        if self._extended:
+            Y[:, self.nrigid :] = self.terms.beta(vv)
         return Y
 
     def momentum_beta(self, q: ArrayLike, v: ArrayLike) -> tuple[FloatArray, FloatArray]:
@@ -213,13 +280,22 @@ class Regressor:
         beta, momentum = self._coriolis_transpose(q, v, with_momentum=True)
         assert momentum is not None
         zero = self._zero
-        beta -= pin.computeJointTorqueRegressor(self._model, self._data, q, zero, zero)
+        beta[:, : self.nrigid] -= pin.computeJointTorqueRegressor(
+            self._model, self._data, q, zero, zero
+        )
+        if self._extended:
+            beta[:, self.nrigid :] = self.terms.beta(v)
+            momentum = self._join(momentum, self.terms.momentum(v))
         return momentum, beta
 
     def _coriolis_transpose(
         self, q: FloatArray, v: FloatArray, *, with_momentum: bool
     ) -> tuple[FloatArray, FloatArray | None]:
-        """Regressor of ``C(q, v)^T v`` (see the module docstring), and of ``M v`` if asked."""
+        """Regressor of ``C(q, v)^T v`` (see the module docstring), and of ``M v`` if asked.
+
+        The result has ``nparams`` columns, the per-joint ones left unset; the
+        momentum has the rigid-body columns only.
+        """
         model, data, zero = self._model0, self._data0, self._zero
         bodies, dV_dq, local = self._bodies, self._dV_dq, self._local
         derivatives, body_regressor = pin.getJointVelocityDerivatives, pin.jointBodyRegressor
@@ -239,8 +315,9 @@ class Regressor:
         for i, b in bodies:
             local[i] = body_regressor(model, data, b)
         out = np.empty((self._nv, self.nparams))
-        # out[:, 10 b : 10 b + 10] = dV_b/dq^T (I_b V_b regressor), all bodies in one matmul
-        np.matmul(self._dV_dq_T, local, out=out.reshape(self._nv, -1, 10).transpose(1, 0, 2))
+        rigid = out[:, : self.nrigid]
+        # rigid[:, 10 b : 10 b + 10] = dV_b/dq^T (I_b V_b regressor), all bodies in one matmul
+        np.matmul(self._dV_dq_T, local, out=rigid.reshape(self._nv, -1, 10).transpose(1, 0, 2))
         return out, momentum
 
     # ---------------------------------------------------------------- batch
@@ -282,11 +359,53 @@ class Regressor:
 
     # ------------------------------------------------------------ known terms
     def armature_torque(self, a: ArrayLike) -> FloatArray:
-        """Return the known armature torque ``armature * a`` ``(nv,)`` [N m or N]."""
-        return self.robot.armature * as_vector(a, self._nv, "a")
+        """Return the known armature torque ``armature * a`` ``(nv,)`` [N m or N].
+
+        Zero with ``armature="identify"``: the armature is then a column.
+        """
+        acceleration = as_vector(a, self._nv, "a")
+        if self.terms.armature:
+            return np.zeros(self._nv)
+        return self.robot.armature * acceleration
+
+    def standard_parameters(
+        self,
+        pi: ArrayLike | None = None,
+        *,
+        armature: ArrayLike | None = None,
+        viscous: ArrayLike | None = None,
+        coulomb: ArrayLike | None = None,
+        offset: ArrayLike | None = None,
+    ) -> FloatArray:
+        """Return the standard parameters ``(nparams,)``: rigid-body, then per-joint terms.
+
+        Args:
+            pi: Rigid-body parameters ``(10 * nbodies,)`` (default ``robot.parameters``).
+            armature: Rotor inertias [kg m^2] (default ``robot.armature`` when
+                identified; must be omitted or zero when there is no column).
+            viscous: Viscous coefficients [N m s/rad], scalar or per joint (default 0).
+            coulomb: Coulomb levels [N m], scalar or per joint (default 0).
+            offset: Torque offsets [N m], scalar or per joint (default 0).
+
+        Raises:
+            ParameterError: A coefficient for a term that has no column.
+        """
+        rigid = self.robot.parameters if pi is None else pi
+        if armature is None and self.terms.armature:
+            armature = self.robot.armature
+        extra = self.terms.values(
+            armature=armature, viscous=viscous, coulomb=coulomb, offset=offset
+        )
+        return np.concatenate([as_vector(rigid, self.nrigid, "pi"), extra])
 
     def __repr__(self) -> str:
-        return f"Regressor({self.robot.name!r}, nparams={self.nparams})"
+        options = self.terms.options()
+        extra = "".join(
+            f", {key}={value!r}"
+            for key, value in options.items()
+            if key != "coulomb_smoothing" and value not in (None, "known")
+        )
+        return f"Regressor({self.robot.name!r}, nparams={self.nparams}{extra})"
 
 
-__all__ = ["Regressor"]
+__all__ = ["PARAMETER_NAMES", "Regressor", "standard_names"]

@@ -21,18 +21,22 @@ Example:
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..controllers import CompositeAdaptiveController
 from ..identification.excitation import optimize_excitation, stacked_regressor
 from ..identification.physical import perturbed_robot
-from ..regressors.parametrization import BaseParameters
+from ..regressors.joint_terms import FRICTION_KINDS
+from ..regressors.parametrization import BaseParameters, regressor_for
+from ..regressors.regressor import Regressor
 from ..robots.robot import Robot
 from ..trajectories import Cosine, FourierSeries, JointLimits, ManifoldTrajectory, sample
-from ..validation import check_choice, check_order, positive_scalar
+from ..validation import as_vector, check_choice, check_order, positive_scalar
 
 __all__ = ["Experiment", "damping_gain", "held_out_torque_error", "prepare", "summarize"]
 
@@ -50,6 +54,7 @@ class Experiment:
         theta0: Initial estimate (the model's base parameters).
         q0: Initial configuration (the desired one at t = 0).
         info: Excitation condition numbers, gains, seeds (JSON-able).
+        true_friction: The plant's friction coefficients (for the scores).
     """
 
     plant: Robot
@@ -60,6 +65,7 @@ class Experiment:
     theta0: np.ndarray
     q0: np.ndarray
     info: dict[str, Any] = field(default_factory=dict)
+    true_friction: dict[str, Any] = field(default_factory=dict)
 
 
 def _cosine_trajectory(robot: Robot, frequency: float = 0.5) -> Any:
@@ -93,6 +99,10 @@ def prepare(
     lam_f: float = 50.0,
     prior: float = 10.0,
     forgetting: float = 2.0,
+    friction: str | None = None,
+    armature: str = "known",
+    true_friction: Mapping[str, ArrayLike] | None = None,
+    term_prior: float = 1.0,
 ) -> Experiment:
     r"""Build a run: wrong model, excitation, gains and controller.
 
@@ -119,6 +129,15 @@ def prepare(
         lam_f: Filter constant :math:`\lambda_f`.
         prior: :math:`\rho`, relative spread of the initial estimate (sets :math:`P(0)`).
         forgetting: Bounded-gain forgetting rate of the least-squares gain [1/s].
+        friction: Friction parameters the controller identifies (``None``,
+            ``"viscous"``, ``"coulomb"``, ``"viscous+coulomb"``).
+        armature: ``"known"`` (the model keeps the plant's ``armature`` as a
+            known term) or ``"identify"`` (estimated, from zero).
+        true_friction: The plant's friction coefficients (``viscous``,
+            ``coulomb``, ``offset`` [N m s/rad, N m]; scalars or per joint), for
+            ``theta_true`` and the scores only.
+        term_prior: Prior spread of the friction and armature parameters
+            (their initial estimate is zero): :math:`P(0) = ` ``term_prior**2``.
 
     Returns:
         The setup (the controller is ready; call :func:`fracpin.simulate`).
@@ -127,7 +146,11 @@ def prepare(
     dt = positive_scalar(dt, "dt")
     check_choice(gain, ("least_squares", "constant"), "gain")
     check_choice(trajectory, ("fourier", "cosine"), "trajectory")
+    for key in true_friction or {}:
+        check_choice(key, FRICTION_KINDS, "true_friction")
     model = perturbed_robot(plant, spread=model_error, seed=seed)
+    if armature == "identify" and np.any(model.armature):
+        model = model.with_armature(np.zeros(model.nv))  # unknown: estimated from zero
     info: dict[str, Any] = {"robot": plant.name, "seed": seed, "model_error": model_error}
     if trajectory == "fourier":
         exc = optimize_excitation(
@@ -148,12 +171,17 @@ def prepare(
     else:  # "cosine"
         traj = _cosine_trajectory(plant)
         info.update(trajectory="cosine")
-    base = BaseParameters(plant)
-    theta_true = np.asarray(base.from_standard(plant.parameters), dtype=float)
-    theta0 = np.asarray(base.from_standard(model.parameters), dtype=float)
+    base = BaseParameters(plant, friction=friction, armature=armature)
+    truth = Regressor(plant, friction=friction, armature=armature)
+    known = {k: v for k, v in (true_friction or {}).items() if k in truth.terms.friction}
+    theta_true = np.asarray(base.from_standard(truth.standard_parameters(**known)), dtype=float)
+    start = Regressor(model, friction=friction, armature=armature).standard_parameters()
+    theta0 = np.asarray(base.from_standard(start), dtype=float)
     q0 = np.asarray(traj(0.0)[0], dtype=float)
     KD = damping_gain(model, traj, bandwidth, period=float(getattr(traj, "period", 10.0)))
     Gamma = (prior * theta0) ** 2 + 1e-4
+    per_joint = np.array([index >= truth.nrigid for index in base.independent], dtype=bool)
+    Gamma[per_joint] = positive_scalar(term_prior, "term_prior") ** 2
     kwargs: dict[str, Any] = {"alpha": orders[0]} if len(orders) == 1 else {"alphas": orders}
     controller = CompositeAdaptiveController(
         model,
@@ -167,6 +195,8 @@ def prepare(
         parametrization=base,
         theta0=theta0,
         theta_true=theta_true,
+        friction=friction,
+        armature=armature,
         **kwargs,
     )
     info.update(
@@ -179,8 +209,12 @@ def prepare(
         prior=prior,
         forgetting=forgetting,
         base_parameters=int(base.dim),
+        friction=friction,
+        armature=armature,
+        term_prior=term_prior,
     )
-    return Experiment(plant, model, controller, traj, theta_true, theta0, q0, info)
+    friction_truth = {k: np.asarray(v, dtype=float) for k, v in (true_friction or {}).items()}
+    return Experiment(plant, model, controller, traj, theta_true, theta0, q0, info, friction_truth)
 
 
 def damping_gain(model: Robot, trajectory: Any, bandwidth: float, period: float) -> np.ndarray:
@@ -213,17 +247,38 @@ def held_out_torque_error(
     plant: Robot,
     theta: np.ndarray,
     *,
+    parametrization: Any = None,
+    theta_true: np.ndarray | None = None,
+    true_parametrization: Any = None,
+    known_armature: ArrayLike | None = None,
     seed: int = 1,
     duration: float = 5.0,
     samples: int = 200,
-    parametrization: Any = None,
 ) -> float:
     r"""Relative RMS torque error of the estimate on another trajectory.
 
     The held-out motion is a different seeded Fourier series within the
     limits (not optimised); the error is
-    :math:`\|Y_b\hat\theta - Y_b\theta^*\|_{RMS} / \|Y_b\theta^*\|_{RMS}`.
-    ``parametrization`` is the one ``theta`` is in (default: the base parameters).
+    :math:`\|\hat\tau - \tau^*\|_{RMS} / \|\tau^*\|_{RMS}` with
+    :math:`\hat\tau = Y\hat\theta + I_a a` (the model's known armature, if
+    any) and :math:`\tau^* = Y^*\theta^*`, each regressor with its own
+    columns (friction and armature included where the parametrization has them).
+
+    Args:
+        plant: The true robot.
+        theta: The estimate.
+        parametrization: The estimate's parametrization (default: the plant's
+            base parameters).
+        theta_true: The true parameters in ``true_parametrization`` (default:
+            the plant's inertias, and its armature where identified; friction zero).
+        true_parametrization: Parametrization of ``theta_true`` (default
+            ``parametrization``): e.g. with the plant's friction when the
+            estimate has no friction columns.
+        known_armature: The model's known rotor inertias [kg m^2], added to
+            the estimate's torque.
+        seed: Seed of the held-out motion.
+        duration: Its duration [s].
+        samples: Samples over it.
     """
     lim = JointLimits.from_robot(plant, lower=-np.pi, upper=np.pi, acceleration=10.0, scale=0.9)
     rng = np.random.default_rng(seed)
@@ -243,11 +298,44 @@ def held_out_torque_error(
     )
     series = FourierSeries(a / ratio * 0.8, b / ratio * 0.8, f0, at_rest=True, start=start)
     traj = ManifoldTrajectory(series, plant) if plant.nq != plant.nv else series
-    base = BaseParameters(plant) if parametrization is None else parametrization
-    Y = stacked_regressor(plant, traj, t, base)
-    tau_true = Y @ base.from_standard(plant.parameters)
-    tau_hat = Y @ np.asarray(theta, dtype=float)
+    estimate = BaseParameters(plant) if parametrization is None else parametrization
+    truth = estimate if true_parametrization is None else true_parametrization
+    if theta_true is None:
+        theta_true = truth.from_standard(regressor_for(plant, truth).standard_parameters())
+    tau_true = stacked_regressor(plant, traj, t, truth) @ np.asarray(theta_true, dtype=float)
+    tau_hat = stacked_regressor(plant, traj, t, estimate) @ np.asarray(theta, dtype=float)
+    if known_armature is not None:
+        accelerations = np.asarray(sample(traj, t)[2], dtype=float)
+        tau_hat = tau_hat + (accelerations * as_vector(known_armature, n, "known_armature")).ravel()
     return float(np.sqrt(np.mean((tau_hat - tau_true) ** 2) / np.mean(tau_true**2)))
+
+
+def held_out_scoring(setup: Experiment) -> dict[str, Any]:
+    """Keywords of :func:`held_out_torque_error` for a setup's controller and plant.
+
+    The estimate is scored in the controller's parametrization; the truth has
+    the plant's friction (``setup.true_friction``) and armature whatever the
+    controller identifies, so that a model without those columns pays for them.
+    """
+    controller = setup.controller
+    estimate = getattr(controller, "parametrization", None)
+    kinds = [k for k in FRICTION_KINDS if np.any(np.asarray(setup.true_friction.get(k, 0.0)))]
+    plant_armature = np.any(setup.plant.armature)
+    truth = BaseParameters(
+        setup.plant,
+        friction="+".join(kinds) or None,
+        armature="identify" if plant_armature else "known",
+    )
+    pi = regressor_for(setup.plant, truth).standard_parameters(
+        **{k: setup.true_friction[k] for k in kinds}
+    )
+    known = getattr(controller, "armature", None)
+    return {
+        "parametrization": estimate,
+        "true_parametrization": truth,
+        "theta_true": truth.from_standard(pi),
+        "known_armature": known,
+    }
 
 
 def summarize(setup: Experiment, result: Any, settle: float = 2.0) -> dict[str, Any]:
@@ -264,13 +352,16 @@ def summarize(setup: Experiment, result: Any, settle: float = 2.0) -> dict[str, 
         ]
     )
     rms = np.sqrt(np.mean(e**2, axis=0)) if e.size else np.full(setup.plant.nv, np.nan)
+    scoring = held_out_scoring(setup)
     return {
         **setup.info,
         "duration": float(t[-1]),
         "parameter_error_initial": err0,
         "parameter_error_final": err,
-        "held_out_torque_error": held_out_torque_error(setup.plant, theta),
-        "held_out_torque_error_initial": held_out_torque_error(setup.plant, setup.theta0),
+        "held_out_torque_error": held_out_torque_error(setup.plant, theta, **scoring),
+        "held_out_torque_error_initial": held_out_torque_error(
+            setup.plant, setup.theta0, **scoring
+        ),
         "tracking_rms_after": settle,
         "tracking_rms": rms.tolist(),
         "tracking_rms_max": float(np.max(rms)),

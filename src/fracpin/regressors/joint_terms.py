@@ -1,0 +1,377 @@
+r"""Per-joint columns of the regressors: rotor inertia (armature) and friction.
+
+Besides the 10 inertial parameters of every body, a joint's torque holds
+terms that act on that joint alone and are linear in their coefficients:
+
+.. math::
+
+    \tau_j = \dots + I_{a,j}\,\ddot q_j + F_{v,j}\,\dot q_j
+             + F_{c,j}\,\sigma(\dot q_j) + F_{o,j}
+
+with the armature :math:`I_a` [kg·m² or kg], the viscous coefficient
+:math:`F_v` [N·m·s/rad or N·s/m], the Coulomb level :math:`F_c` [N·m or N]
+and a constant offset :math:`F_o` [N·m or N]. :class:`JointTerms` builds their
+columns, one block of ``nv`` per kind in the order :data:`TERM_KINDS` (joint
+order within a block), so that :class:`~fracpin.regressors.regressor.Regressor`
+appends them to the rigid-body columns and the base parameters, the filtered
+regressor and the controllers treat them as any other parameter.
+
+Coulomb sign. :math:`\sigma(v) = \tanh(v/\varepsilon)` with
+``coulomb_smoothing`` :math:`\varepsilon` (default :data:`COULOMB_SMOOTHING`
+= 0.01 rad/s), or the exact ``sign(v)`` with :math:`\varepsilon = 0`. The
+smooth sign is the default because the acceleration-free filtered regressor
+integrates the friction over each sample period by the trapezoid rule, and a
+plant integrated with RK4: both are second-order accurate for a smooth
+:math:`\sigma` and first-order at best across a jump. Measured on UR5 at
+1 kHz (RK4, 5 substeps, viscous 1.0, Coulomb 0.5, armature U[0.01, 0.1]), the
+relative RMS of :math:`W\theta^* - y` is 4e-6 with :math:`\varepsilon = 0.01`
+(plant and model alike), 1.2e-3 with the exact sign on both sides, and 2e-3
+to 4e-3 when plant and model use different :math:`\varepsilon`. A plant
+must therefore apply :func:`friction_torque` with the model's
+:math:`\varepsilon` to be "exactly the model's kind".
+
+Where the terms enter (:math:`v = \dot q`):
+
+- torque regressor ``(q, v, a)``: :math:`I_a a + F(v)`;
+- Slotine–Li regressor ``(q, v, v_r, a_r)``: :math:`I_a a_r + F(v_r)`
+  (friction at the *reference* velocity: see :meth:`JointTerms.slotine_li`);
+- momentum regressor: :math:`I_a v` (so :math:`p = (M + I_a) v`);
+- beta regressor: :math:`-F(v)` (so :math:`\tau = \dot p - \beta` still holds
+  and the filtered regressor needs no joint acceleration).
+
+Example:
+    >>> terms = JointTerms.from_options(robot, friction="viscous+coulomb", armature="identify")
+    >>> terms.names[:2]
+    ['shoulder_pan_joint.armature', 'shoulder_lift_joint.armature']
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ..errors import ParameterError
+from ..types import FloatArray
+from ..validation import as_vector, check_choice, positive_scalar
+
+FRICTION_KINDS = ("viscous", "coulomb", "offset")
+"""Friction terms, in the order of their column blocks."""
+
+TERM_KINDS = ("armature", *FRICTION_KINDS)
+"""Every per-joint term, in the order of their column blocks."""
+
+ARMATURE_MODES = ("known", "identify")
+"""``"known"``: ``robot.armature`` is a known term; ``"identify"``: a parameter."""
+
+COULOMB_SMOOTHING = 0.01
+r""":math:`\varepsilon` of :math:`\tanh(v/\varepsilon)` [rad/s or m/s] (0: exact sign)."""
+
+
+def parse_friction(friction: str | Sequence[str] | None) -> tuple[str, ...]:
+    """Return the friction kinds asked for, in :data:`FRICTION_KINDS` order.
+
+    Args:
+        friction: ``None`` (no friction), a ``"+"``-joined string of kinds
+            (``"viscous"``, ``"coulomb"``, ``"viscous+coulomb"``,
+            ``"viscous+coulomb+offset"``...) or a sequence of kinds.
+
+    Raises:
+        ParameterError: An unknown or repeated kind, or an empty string.
+    """
+    if friction is None:
+        return ()
+    if isinstance(friction, str):
+        parts = [part.strip() for part in friction.split("+")]
+    elif isinstance(friction, Sequence) and all(isinstance(p, str) for p in friction):
+        parts = [part.strip() for part in friction]
+    else:
+        parts = [""]
+    bad = [p for p in parts if p not in FRICTION_KINDS]
+    if bad or len(set(parts)) != len(parts) or not parts:
+        raise ParameterError(
+            f"friction must be None or '+'-joined kinds from {list(FRICTION_KINDS)}"
+            f" (e.g. 'viscous+coulomb'), each at most once, got {friction!r}",
+            name="friction",
+            value=friction,
+            expected="None | 'viscous' | 'coulomb' | 'viscous+coulomb' (| '+offset')",
+        )
+    return tuple(kind for kind in FRICTION_KINDS if kind in parts)
+
+
+def coulomb_sign(v: ArrayLike, smoothing: float = COULOMB_SMOOTHING) -> FloatArray:
+    r"""Return :math:`\sigma(v) = \tanh(v/\varepsilon)`, or ``sign(v)`` when ``smoothing == 0``."""
+    velocity = np.asarray(v, dtype=float)
+    if smoothing == 0.0:
+        return np.sign(velocity)
+    return np.tanh(velocity * (1.0 / smoothing))
+
+
+def _log_cosh(x: FloatArray) -> FloatArray:
+    r""":math:`\log\cosh x`, without overflow."""
+    ax = np.abs(x)
+    return np.asarray(ax + np.log1p(np.exp(-2.0 * ax)) - np.log(2.0), dtype=float)
+
+
+def coulomb_sign_mean(
+    v0: ArrayLike, v1: ArrayLike, smoothing: float = COULOMB_SMOOTHING
+) -> FloatArray:
+    r"""Return the mean of :math:`\sigma(v)` over a period where ``v`` is linear from v0 to v1.
+
+    :math:`\frac{1}{v_1 - v_0}\int_{v_0}^{v_1}\sigma = \varepsilon\,
+    \frac{\log\cosh(v_1/\varepsilon) - \log\cosh(v_0/\varepsilon)}{v_1 - v_0}`
+    (exact sign: :math:`(|v_1| - |v_0|)/(v_1 - v_0)`), the midpoint value with
+    its second-order correction when the two are too close for the difference.
+    Exact when the velocity is linear over the period (constant acceleration),
+    even across a zero crossing, where the trapezoid errs by up to
+    :math:`F_c`; this is what the filtered regressor feeds its filters.
+    """
+    a = np.asarray(v0, dtype=float)
+    b = np.asarray(v1, dtype=float)
+    if smoothing == 0.0:
+        span = b - a
+        safe = np.where(span == 0.0, 1.0, span)
+        return np.where(span == 0.0, np.sign(a), (np.abs(b) - np.abs(a)) / safe)
+    x0, x1 = a / smoothing, b / smoothing
+    d = x1 - x0
+    close = np.abs(d) < 1e-4
+    safe = np.where(close, 1.0, d)
+    mid = np.tanh(0.5 * (x0 + x1))
+    # midpoint rule + sigma''(m) d^2 / 24, sigma'' = -2 tanh sech^2
+    near = mid * (1.0 - (1.0 - mid * mid) * d * d / 12.0)
+    return np.where(close, near, (_log_cosh(x1) - _log_cosh(x0)) / safe)
+
+
+def friction_torque(
+    v: ArrayLike,
+    *,
+    viscous: ArrayLike = 0.0,
+    coulomb: ArrayLike = 0.0,
+    offset: ArrayLike = 0.0,
+    smoothing: float = COULOMB_SMOOTHING,
+) -> FloatArray:
+    r"""Return the friction torque :math:`F_v v + F_c\,\sigma(v) + F_o` [N·m or N].
+
+    The model of the friction columns, for plants that want to be exactly
+    the model's kind.
+
+    Args:
+        v: Joint velocity ``(nv,)`` (or any shape broadcasting with the coefficients).
+        viscous: :math:`F_v` [N·m·s/rad], scalar or per joint.
+        coulomb: :math:`F_c` [N·m], scalar or per joint.
+        offset: :math:`F_o` [N·m], scalar or per joint.
+        smoothing: :math:`\varepsilon` [rad/s] (0: exact sign).
+    """
+    velocity = np.asarray(v, dtype=float)
+    tau = np.asarray(viscous, dtype=float) * velocity
+    tau = tau + np.asarray(coulomb, dtype=float) * coulomb_sign(velocity, smoothing)
+    return np.asarray(tau + np.asarray(offset, dtype=float), dtype=float)
+
+
+@dataclass(frozen=True)
+class JointTerms:
+    r"""The per-joint columns appended to the rigid-body regressors.
+
+    Args:
+        joint_names: Names of the ``nv`` joints (one per velocity).
+        friction: Friction kinds, a subset of :data:`FRICTION_KINDS` in that order.
+        armature: Whether the armature is identified (a column block) or known.
+        coulomb_smoothing: :math:`\varepsilon` [rad/s] of the Coulomb sign (0: exact).
+
+    Attributes:
+        kinds: The column blocks, in order (``"armature"`` first if identified).
+        count: Number of columns, ``nv * len(kinds)``.
+        names: ``"<joint>.<kind>"`` for each column.
+    """
+
+    joint_names: tuple[str, ...]
+    friction: tuple[str, ...] = ()
+    armature: bool = False
+    coulomb_smoothing: float = COULOMB_SMOOTHING
+
+    @classmethod
+    def from_options(
+        cls,
+        robot: Any,
+        friction: str | Sequence[str] | None = None,
+        armature: str = "known",
+        coulomb_smoothing: float = COULOMB_SMOOTHING,
+    ) -> JointTerms:
+        r"""Build the terms of ``robot`` from the public keywords.
+
+        Args:
+            robot: The robot (its ``joint_names`` and ``nv``).
+            friction: See :func:`parse_friction`.
+            armature: ``"known"`` or ``"identify"``.
+            coulomb_smoothing: :math:`\varepsilon` [rad/s], >= 0.
+
+        Raises:
+            ParameterError: A bad keyword.
+        """
+        kinds = parse_friction(friction)
+        check_choice(armature, ARMATURE_MODES, "armature")
+        smoothing = positive_scalar(coulomb_smoothing, "coulomb_smoothing", allow_zero=True)
+        names = tuple(str(n) for n in robot.joint_names)
+        if len(names) != int(robot.nv):  # pragma: no cover - Robot guarantees it
+            names = tuple(f"v{i}" for i in range(int(robot.nv)))
+        return cls(names, kinds, armature == "identify", smoothing)
+
+    @property
+    def nv(self) -> int:
+        """Number of joints (velocities)."""
+        return len(self.joint_names)
+
+    @property
+    def kinds(self) -> tuple[str, ...]:
+        """The column blocks, in order."""
+        return (("armature",) if self.armature else ()) + self.friction
+
+    @property
+    def count(self) -> int:
+        """Number of columns."""
+        return self.nv * len(self.kinds)
+
+    @property
+    def names(self) -> list[str]:
+        """``"<joint>.<kind>"`` of every column, block by block, joint order within a block."""
+        return [f"{joint}.{kind}" for kind in self.kinds for joint in self.joint_names]
+
+    def options(self) -> dict[str, Any]:
+        """Return the keywords that rebuild these terms (friction, armature, coulomb_smoothing)."""
+        return {
+            "friction": "+".join(self.friction) if self.friction else None,
+            "armature": "identify" if self.armature else "known",
+            "coulomb_smoothing": self.coulomb_smoothing,
+        }
+
+    # ------------------------------------------------------------ columns
+    def _blocks(self, values: dict[str, FloatArray | float]) -> FloatArray:
+        """Return ``(nv, count)`` with ``diag(values[kind])`` in each kind's block."""
+        nv = self.nv
+        out = np.zeros((nv, self.count))
+        rows = np.arange(nv)
+        for block, kind in enumerate(self.kinds):
+            value = values.get(kind)
+            if value is not None:
+                out[rows, block * nv + rows] = value
+        return out
+
+    def _friction(self, v: FloatArray, sign: float) -> dict[str, FloatArray | float]:
+        values: dict[str, FloatArray | float] = {}
+        if "viscous" in self.friction:
+            values["viscous"] = sign * v
+        if "coulomb" in self.friction:
+            values["coulomb"] = sign * coulomb_sign(v, self.coulomb_smoothing)
+        if "offset" in self.friction:
+            values["offset"] = sign
+        return values
+
+    def torque(self, v: FloatArray, a: FloatArray) -> FloatArray:
+        r"""Columns of :math:`I_a a + F(v)`, ``(nv, count)``."""
+        values = self._friction(v, 1.0)
+        if self.armature:
+            values["armature"] = a
+        return self._blocks(values)
+
+    def slotine_li(self, v_r: FloatArray, a_r: FloatArray) -> FloatArray:
+        r"""Columns of :math:`I_a a_r + F(v_r)`, ``(nv, count)``.
+
+        Friction is taken at the reference velocity :math:`v_r`, like the
+        rigid-body terms :math:`M a_r + C v_r`: with the plant's
+        :math:`F(v)`, the closed loop gets :math:`F(v) - F(v_r)`, which is
+        monotone in :math:`s = v - v_r` for every kind (viscous:
+        :math:`F_v s`; Coulomb: :math:`F_c(\sigma(v) - \sigma(v_r))`, same
+        sign as :math:`s`), so :math:`s^T(F(v) - F(v_r)) \ge 0` only adds
+        dissipation and the Lyapunov argument stands. :math:`v_r` is also free
+        of velocity-sensor noise (it is built from ``q`` and the desired
+        motion), which the Coulomb sign would otherwise switch on.
+        """
+        return self.torque(v_r, a_r)
+
+    def momentum(self, v: FloatArray) -> FloatArray:
+        r"""Columns of :math:`I_a v` (friction has no momentum), ``(nv, count)``."""
+        return self._blocks({"armature": v} if self.armature else {})
+
+    def beta(self, v: FloatArray) -> FloatArray:
+        r"""Columns of :math:`-F(v)` (armature: none), ``(nv, count)``."""
+        return self._blocks(self._friction(v, -1.0))
+
+    def period_correction(self, v0: FloatArray, v1: FloatArray) -> FloatArray:
+        r"""Columns of :math:`\bar F - (F(v_0) + F(v_1))/2` over a period, ``(nv, count)``.
+
+        :math:`\bar F` is the mean friction over a period in which the velocity
+        goes linearly from ``v0`` to ``v1`` (:func:`coulomb_sign_mean`): what the
+        trapezoid of :meth:`beta` misses. Only the Coulomb block is nonzero
+        (viscous and offset are linear in ``v``, their trapezoid is exact).
+        """
+        if "coulomb" not in self.friction:
+            return self.zeros()
+        smoothing = self.coulomb_smoothing
+        mean = coulomb_sign_mean(v0, v1, smoothing)
+        trapezoid = 0.5 * (coulomb_sign(v0, smoothing) + coulomb_sign(v1, smoothing))
+        return self._blocks({"coulomb": mean - trapezoid})
+
+    def zeros(self) -> FloatArray:
+        """Zero columns ``(nv, count)`` (gravity has no per-joint term)."""
+        return np.zeros((self.nv, self.count))
+
+    # ------------------------------------------------------------ values
+    def values(
+        self,
+        *,
+        armature: ArrayLike | None = None,
+        viscous: ArrayLike | None = None,
+        coulomb: ArrayLike | None = None,
+        offset: ArrayLike | None = None,
+    ) -> FloatArray:
+        """Return the coefficients of the columns ``(count,)``, zero where not given.
+
+        Args:
+            armature: :math:`I_a` [kg·m²], scalar or per joint.
+            viscous: :math:`F_v` [N·m·s/rad], scalar or per joint.
+            coulomb: :math:`F_c` [N·m], scalar or per joint.
+            offset: :math:`F_o` [N·m], scalar or per joint.
+
+        Raises:
+            ParameterError: A coefficient given for a kind that has no column.
+        """
+        given = {"armature": armature, "viscous": viscous, "coulomb": coulomb, "offset": offset}
+        out = np.zeros(self.count)
+        for kind, value in given.items():
+            if value is None:
+                continue
+            if kind not in self.kinds:
+                if np.any(np.asarray(value, dtype=float) != 0.0):
+                    raise ParameterError(
+                        f"{kind} is given but has no column (terms: {list(self.kinds)})",
+                        name=kind,
+                        value=value,
+                        expected=f"one of {list(self.kinds)}",
+                    )
+                continue
+            block = self.kinds.index(kind)
+            vector = np.broadcast_to(np.asarray(value, dtype=float), (self.nv,))
+            out[block * self.nv : (block + 1) * self.nv] = as_vector(vector, self.nv, kind)
+        return out
+
+    def split(self, values: ArrayLike) -> dict[str, FloatArray]:
+        """Return ``{kind: (nv,)}`` from the coefficients ``(count,)``."""
+        vector = as_vector(values, self.count, "values")
+        nv = self.nv
+        return {kind: vector[i * nv : (i + 1) * nv].copy() for i, kind in enumerate(self.kinds)}
+
+
+__all__ = [
+    "ARMATURE_MODES",
+    "COULOMB_SMOOTHING",
+    "FRICTION_KINDS",
+    "TERM_KINDS",
+    "JointTerms",
+    "coulomb_sign",
+    "coulomb_sign_mean",
+    "friction_torque",
+    "parse_friction",
+]
