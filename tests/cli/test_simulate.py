@@ -58,6 +58,25 @@ def test_simulate_urdf_path_cosine_quiet(tmp_path, capsys):
     assert (out / "summary.json").is_file()
 
 
+@pytest.mark.slow
+def test_simulate_identifies_friction_and_armature(tmp_path, capsys):
+    """--friction viscous+coulomb --armature identify: the run adapts them and records both."""
+    out = tmp_path / "run"
+    code = cli.main(
+        ["simulate", "--robot", "planar_2link_vertical", "--duration", "0.5", "--trajectory",
+         "cosine", "--friction", "coulomb+viscous", "--armature", "identify", "--out", str(out),
+         "--no-figures", "--quiet"]
+    )  # fmt: skip
+    assert code == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["friction"] == "viscous+coulomb"
+    assert summary["armature"] == "identify"
+    result = fp.SimulationResult.load(out / "result.npz")
+    assert result.metadata["friction"] == "viscous+coulomb"
+    base = fp.BaseParameters(fp.load_robot("planar_2link_vertical"), friction="viscous")
+    assert result.theta.shape[1] > base.dim  # Coulomb and armature columns too
+
+
 @pytest.mark.parametrize(
     ("argv", "needle"),
     [
@@ -66,6 +85,7 @@ def test_simulate_urdf_path_cosine_quiet(tmp_path, capsys):
         (["--robot", "ur5", "--alpha", "1.5"], "alpha"),
         (["--robot", "ur5", "--duration", "-1"], "duration"),
         (["--robot", "ur5", "--alphas", "1,x"], "alphas"),
+        (["--robot", "ur5", "--friction", "dry"], "friction"),
     ],
 )
 def test_simulate_bad_input_exit_2_one_line(argv, needle, capsys, tmp_path):

@@ -27,6 +27,7 @@ import numpy as np
 
 from ..errors import FracpinError, FracpinWarning, ParameterError, UnknownRobotError
 from ..files import write_text
+from ..regressors.joint_terms import ARMATURE_MODES, parse_friction
 from ..robots.catalog import load_robot
 from ..robots.robot import Robot
 from ..simulation.simulator import simulate
@@ -47,6 +48,7 @@ EXAMPLES = """examples:
   fracpin simulate --robot panda --alphas 1,0.8,0.5 --gain least_squares --out runs/panda
   fracpin simulate --robot my_arm.urdf --trajectory cosine --duration 5 --dt 5e-4
   fracpin simulate --robot planar_2link --alpha 0.7 --model-error 0.3 --seed 3 --quiet
+  fracpin simulate --robot ur5 --friction viscous+coulomb --armature identify
 """
 
 
@@ -151,6 +153,18 @@ def add_parser(subparsers: Any, parent: argparse.ArgumentParser) -> None:
         default=0.5,
         help="initial model: inertias scaled by factors in [1-e, 1+e] (default 0.5)",
     )
+    p.add_argument(
+        "--friction",
+        default="none",
+        help="friction parameters the controller identifies: none (default), viscous,"
+        " coulomb or viscous+coulomb (+offset: a constant torque per joint)",
+    )
+    p.add_argument(
+        "--armature",
+        choices=list(ARMATURE_MODES),
+        default="known",
+        help="rotor inertia: known to the model (default) or identify (estimated from zero)",
+    )
     p.add_argument("--out", default="fracpin_simulate", help="output directory")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
 
@@ -158,6 +172,8 @@ def add_parser(subparsers: Any, parent: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the simulation; returns the exit code."""
     duration = positive_scalar(args.duration, "duration")
+    friction = None if args.friction.strip().lower() == "none" else args.friction
+    parse_friction(friction)  # a bad --friction fails before the excitation is optimised
     plant = resolve_robot(args.robot)
     out = pathlib.Path(args.out)
     say = (lambda *a: None) if args.quiet else print
@@ -173,6 +189,8 @@ def run(args: argparse.Namespace) -> int:
             dt=args.dt,
             seed=args.seed,
             model_error=args.model_error,
+            friction=friction,
+            armature=args.armature,
         )
     for warning in caught:  # missing URDF limits, poor excitation: one line each
         if issubclass(warning.category, FracpinWarning):

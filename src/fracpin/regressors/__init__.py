@@ -2,6 +2,8 @@ r"""Regressors: the dynamics linear in the inertial parameters, and their filter
 
 - :class:`Regressor` (:mod:`.regressor`): exact ``Y`` with
   :math:`Y\pi = M a + C v + g`, the Slotine–Li, momentum and :math:`\beta` regressors.
+- :class:`JointTerms` (:mod:`.joint_terms`): per-joint armature and friction
+  columns (viscous, Coulomb, offset) appended to every regressor.
 - :mod:`.parametrization`: standard, base (identifiable) and linear
   parametrizations :math:`\theta = T\pi`.
 - :class:`FilteredRegressor` (:mod:`.filtered`): the acceleration-free
@@ -9,6 +11,7 @@ r"""Regressors: the dynamics linear in the inertial parameters, and their filter
 """
 
 from .filtered import FilteredRegressor
+from .joint_terms import JointTerms, friction_torque
 from .parametrization import (
     BaseParameters,
     LinearParametrization,
@@ -20,8 +23,10 @@ from .regressor import Regressor
 __all__ = [
     "BaseParameters",
     "FilteredRegressor",
+    "JointTerms",
     "LinearParametrization",
     "Parametrization",
     "Regressor",
     "StandardParameters",
+    "friction_torque",
 ]

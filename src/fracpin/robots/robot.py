@@ -404,24 +404,6 @@ class Robot:
         robot.__dict__.pop("collision_model", None)
         return robot
 
-    def with_armature(self, armature: ArrayLike) -> Robot:
-        """Return a robot with the same kinematics and inertias and other rotor inertias.
-
-        Args:
-            armature: Rotor inertia of each joint ``(nv,)`` [kg m^2 or kg], >= 0.
-
-        Raises:
-            ParameterError: A negative armature.
-        """
-        values = as_vector(armature, self.nv, "armature")
-        if np.any(values < 0):
-            raise ParameterError(
-                "armature must be >= 0", name="armature", value=armature, expected=">= 0"
-            )
-        robot = self.with_parameters(self.parameters)
-        robot.model.armature = values.copy()
-        return robot
-
     # ------------------------------------------------------------ validation
     def _q(self, q: ArrayLike, name: str = "q") -> FloatArray:
         return _vector(q, self.nq, name)

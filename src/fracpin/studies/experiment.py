@@ -209,7 +209,7 @@ def prepare(
         prior=prior,
         forgetting=forgetting,
         base_parameters=int(base.dim),
-        friction=friction,
+        friction=controller.friction,
         armature=armature,
         term_prior=term_prior,
     )
