@@ -19,16 +19,20 @@ regressor and the controllers treat them as any other parameter.
 Coulomb sign. :math:`\sigma(v) = \tanh(v/\varepsilon)` with
 ``coulomb_smoothing`` :math:`\varepsilon` (default :data:`COULOMB_SMOOTHING`
 = 0.01 rad/s), or the exact ``sign(v)`` with :math:`\varepsilon = 0`. The
-smooth sign is the default because the acceleration-free filtered regressor
-integrates the friction over each sample period by the trapezoid rule, and a
-plant integrated with RK4: both are second-order accurate for a smooth
-:math:`\sigma` and first-order at best across a jump. Measured on UR5 at
-1 kHz (RK4, 5 substeps, viscous 1.0, Coulomb 0.5, armature U[0.01, 0.1]), the
-relative RMS of :math:`W\theta^* - y` is 4e-6 with :math:`\varepsilon = 0.01`
-(plant and model alike), 1.2e-3 with the exact sign on both sides, and 2e-3
-to 4e-3 when plant and model use different :math:`\varepsilon`. A plant
-must therefore apply :func:`friction_torque` with the model's
-:math:`\varepsilon` to be "exactly the model's kind".
+smooth sign is the default because the plant's ODE stays smooth (an exact
+sign chatters wherever the velocity stalls) and the filtered regressor then
+matches the sampled plant closely. Measured with
+``benchmarks/bench_coulomb_sign.py`` (UR5 with armature, viscous 1.0, Coulomb
+0.5, computed-torque loop at 1 kHz, RK4 with 5 substeps, 5 s), the relative
+RMS of :math:`W\theta^* - y` is 3.5e-6 with :math:`\varepsilon = 0.01` on both
+sides and 5.9e-4 with the exact sign on both sides (the planar arm: 3.3e-6
+and 1.1e-5); a plant and a model with different :math:`\varepsilon` leave
+1e-3 to 4e-3. A plant must therefore apply
+:func:`friction_torque` with the model's :math:`\varepsilon` to be "exactly
+the model's kind". The filtered regressor averages the Coulomb column over
+each period exactly for a velocity linear over the period
+(:func:`coulomb_sign_mean`), not by the trapezoid, which errs by up to
+:math:`F_c` across a zero crossing.
 
 Where the terms enter (:math:`v = \dot q`):
 
