@@ -258,6 +258,9 @@ def test_coulomb_uses_the_exact_period_mean(friction_run) -> None:
     assert trapezoid > 10.0 * exact
 
 
+SMOOTHING = 0.05
+
+
 @pytest.mark.parametrize("name", ["kinova", "rrp_3dof"])
 def test_friction_identity_on_continuous_and_prismatic_joints(name: str) -> None:
     """Continuous and prismatic joints with armature and friction: |W theta* - y| <= 1e-6 |y|."""
@@ -273,15 +276,16 @@ def test_friction_identity_on_continuous_and_prismatic_joints(name: str) -> None
         q = robot.integrate(centre, amplitude * np.sin(3.0 * t))
         return q, 3.0 * amplitude * np.cos(3.0 * t), -9.0 * amplitude * np.sin(3.0 * t)
 
-    def friction(v: np.ndarray) -> np.ndarray:
-        return friction_torque(v, viscous=viscous, coulomb=coulomb)
+    def friction(v: np.ndarray) -> np.ndarray:  # a wider sign: light wrists stay non-stiff
+        return friction_torque(v, viscous=viscous, coulomb=coulomb, smoothing=SMOOTHING)
 
     run = run_closed_loop(robot, ctrl, traj, 1.2, 2e-4, q0=centre, v0=traj(0.0)[1], substeps=4,
                           friction=friction)  # fmt: skip
-    fr = FilteredRegressor(
-        robot, None, [1.0, 0.6], 50.0, 2e-4, friction="viscous+coulomb", armature="identify"
+    regressor = fp.Regressor(
+        robot, friction="viscous+coulomb", armature="identify", coulomb_smoothing=SMOOTHING
     )
-    pi = fr.regressor.standard_parameters(viscous=viscous, coulomb=coulomb)
+    fr = FilteredRegressor(robot, None, [1.0, 0.6], 50.0, 2e-4, regressor=regressor)
+    pi = regressor.standard_parameters(viscous=viscous, coulomb=coulomb)
     W, y = _replay(fr, run)
     residual = np.einsum("kjnd,d->kjn", W, fr.parametrization.from_standard(pi)) - y
     assert np.abs(residual).max() <= 1e-6 * np.abs(y).max()
