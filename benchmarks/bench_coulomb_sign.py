@@ -41,9 +41,7 @@ class FrictionPlant:
 
     def forward_dynamics(self, q: FloatArray, v: FloatArray, tau: FloatArray) -> FloatArray:
         """Acceleration under ``tau`` minus the friction at ``v``."""
-        friction = fp.friction_torque(
-            v, viscous=VISCOUS, coulomb=COULOMB, smoothing=self.smoothing
-        )
+        friction = fp.friction_torque(v, viscous=VISCOUS, coulomb=COULOMB, smoothing=self.smoothing)
         return self.robot.forward_dynamics(q, v, tau - friction)
 
     def integrate(self, q: FloatArray, v: FloatArray) -> FloatArray:
