@@ -23,16 +23,16 @@ smooth sign is the default because the plant's ODE stays smooth (an exact
 sign chatters wherever the velocity stalls) and the filtered regressor then
 matches the sampled plant closely. Measured with
 ``benchmarks/bench_coulomb_sign.py`` (UR5 with armature, viscous 1.0, Coulomb
-0.5, computed-torque loop at 1 kHz, RK4 with 5 substeps, 5 s), the relative
-RMS of :math:`W\theta^* - y` is 3.5e-6 with :math:`\varepsilon = 0.01` on both
-sides and 5.9e-4 with the exact sign on both sides (the planar arm: 3.3e-6
-and 1.1e-5); a plant and a model with different :math:`\varepsilon` leave
-1e-3 to 4e-3. A plant must therefore apply
-:func:`friction_torque` with the model's :math:`\varepsilon` to be "exactly
-the model's kind". The filtered regressor averages the Coulomb column over
-each period exactly for a velocity linear over the period
-(:func:`coulomb_sign_mean`), not by the trapezoid, which errs by up to
-:math:`F_c` across a zero crossing.
+0.5, computed-torque loop at 1 kHz, RK4 with 5 substeps, 5 s, no prefilter),
+the relative RMS of :math:`W\theta^* - y` is 3.5e-6 with
+:math:`\varepsilon = 0.01` on both sides and 5.9e-4 with the exact sign on
+both sides; on the planar arm with the default prefilter, 2.1e-6 and 8.5e-6,
+and 1.3e-4 to 1.3e-3 when plant and model use different :math:`\varepsilon`.
+A plant must therefore apply :func:`friction_torque` with the model's
+:math:`\varepsilon` to be "exactly the model's kind".
+The filtered regressor averages the Coulomb column over each period exactly
+for a velocity linear over the period (:func:`coulomb_sign_mean`), not by
+the trapezoid, which errs by up to :math:`F_c` across a zero crossing.
 
 Where the terms enter (:math:`v = \dot q`):
 
