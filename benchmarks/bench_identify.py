@@ -26,8 +26,8 @@ import time
 import numpy as np
 
 import fracpin as fp
-from fracpin.identification.joint_terms import COULOMB_SMOOTHING, coulomb_sign
 from fracpin.identification.physical import perturbed_robot
+from fracpin.regressors.joint_terms import COULOMB_SMOOTHING, coulomb_sign
 from fracpin.trajectories import FourierSeries
 
 DURATION = 40.0

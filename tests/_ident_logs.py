@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 import fracpin as fp
-from fracpin.identification.joint_terms import COULOMB_SMOOTHING, coulomb_sign
+from fracpin.regressors.joint_terms import COULOMB_SMOOTHING, coulomb_sign
 from fracpin.trajectories import FourierSeries
 
 

@@ -8,10 +8,10 @@ import pytest
 import fracpin as fp
 from _ident_logs import FrictionPlant, closed_loop_log, inverse_dynamics_log
 from fracpin.errors import IdentificationError, LogError, ParameterError
-from fracpin.identification.joint_terms import COULOMB_SMOOTHING, coulomb_sign
 from fracpin.identification.offline import IdentificationResult, identify, validate
 from fracpin.identification.physical import perturbed_robot
 from fracpin.identification.report import write_identification
+from fracpin.regressors.joint_terms import COULOMB_SMOOTHING, coulomb_sign
 
 PLANAR = "planar_2link_vertical"
 
@@ -34,7 +34,10 @@ def exact(rrp: fp.Robot) -> tuple[IdentificationResult, fp.Robot]:
 def test_noise_free_log_recovers_base_parameters(exact) -> None:
     """On an exact log the base estimate equals the plant's K x* to 1e-3 of its largest entry."""
     result, plant = exact
-    truth = np.concatenate([plant.parameters, [0.3, 0.2, 0.5, 0.2, 0.1, 0.4], plant.armature])
+    terms = result.terms.values(
+        armature=plant.armature, viscous=[0.3, 0.2, 0.5], coulomb=[0.2, 0.1, 0.4]
+    )
+    truth = np.concatenate([plant.parameters, terms])
     expected = result.regrouping @ truth
     assert np.max(np.abs(result.base - expected)) < 1e-3 * np.max(np.abs(expected))
 

@@ -6,9 +6,9 @@ import argparse
 import pathlib
 from typing import Any
 
-from ..identification.joint_terms import COULOMB_SMOOTHING, FRICTION_MODELS
-from ..identification.offline import ARMATURE_MODES, TORQUE_TIMINGS, identify
+from ..identification.offline import TORQUE_TIMINGS, identify
 from ..identification.report import write_identification
+from ..regressors.joint_terms import ARMATURE_MODES, COULOMB_SMOOTHING
 from ..viz.figures import save_figure
 from ..viz.identification import plot_validation
 from .simulate import resolve_robot
@@ -37,7 +37,11 @@ def add_parser(subparsers: Any, parent: argparse.ArgumentParser) -> None:
     parser.add_argument("log", help="joint log (.csv or .npz)")
     parser.add_argument("--robot", required=True, help="URDF path or robot name (fracpin robots)")
     parser.add_argument("--out", required=True, help="output folder")
-    parser.add_argument("--friction", default="viscous+coulomb", choices=list(FRICTION_MODELS))
+    parser.add_argument(
+        "--friction",
+        default="viscous+coulomb",
+        help="friction columns: none, viscous, coulomb, viscous+coulomb (+offset)",
+    )
     parser.add_argument("--armature", default="identify", choices=list(ARMATURE_MODES))
     parser.add_argument("--lam", type=float, default=30.0, help="filter constant [1/s^alpha]")
     parser.add_argument("--alpha", type=float, default=1.0, help="filter order in (0, 1]")

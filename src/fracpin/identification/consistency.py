@@ -141,6 +141,7 @@ def consistent_fit(
     prior: ArrayLike,
     *,
     extra_scales: ArrayLike | None = None,
+    free_extras: ArrayLike | None = None,
     tolerance: float = 1e-4,
     solver: str = "CLARABEL",
 ) -> ConsistentFit:
@@ -154,6 +155,8 @@ def consistent_fit(
             body physically consistent with :math:`J(\pi^0) \succ 0`.
         extra_scales: Typical size of each extra (non-negative) unknown
             (friction [N m s/rad, N m], armature [kg m²]); default 1.
+        free_extras: Boolean mask of the extras that may take either sign (a
+            friction offset); the others are kept ``>= 0``. Default: none.
         tolerance: Relative slack on :math:`r_\star^2` allowed in stage 2.
         solver: cvxpy conic solver (``"CLARABEL"`` or ``"SCS"``).
 
@@ -218,8 +221,10 @@ def consistent_fit(
         J.append(0.5 * (Jb + Jb.T))
     misfit = cp.sum_squares(L @ x - z)
     constraints = [Jb >> 0 for Jb in J]
-    if n_extra:
-        constraints.append(x[nparams:] >= 0)
+    signed = np.zeros(n_extra, bool) if free_extras is None else np.asarray(free_extras, bool)
+    bounded = nparams + np.flatnonzero(~signed)
+    if bounded.size:
+        constraints.append(x[bounded] >= 0)
     solvers = [solver] + [s for s in ("CLARABEL", "SCS") if s != solver]
     first = cp.Problem(cp.Minimize(misfit), constraints)
     used = _solve(first, solvers)

@@ -25,7 +25,7 @@ Example:
     >>> start = controller_start(ident)
     >>> ctrl = fp.CompositeAdaptiveController(start.robot, Lambda=5.0, KD=20.0,
     ...     Gamma=start.Gamma, theta0=start.theta0, lam_f=30.0, dt=1e-3,
-    ...     gain="least_squares")
+    ...     gain="least_squares", **start.options)
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ParameterError
-from ..regressors.parametrization import resolve_parametrization
+from ..regressors.parametrization import BaseParameters, StandardParameters, standard_names
 from ..robots.robot import Robot
 from ..types import FloatArray
 from ..validation import positive_scalar
@@ -56,6 +56,7 @@ class ControllerStart:
         Gamma: Initial gain :math:`P(0)` (SPD).
         parametrization: The controller's parametrization (base parameters by default).
         information: :math:`w\,dt\sum W^TW` in that parametrization.
+        options: ``friction`` and ``armature`` to give the controller.
     """
 
     robot: Robot
@@ -63,21 +64,30 @@ class ControllerStart:
     Gamma: FloatArray
     parametrization: Any
     information: FloatArray
+    options: dict[str, Any]
 
 
 def controller_start(
     result: IdentificationResult,
     *,
-    parametrization: Any = None,
+    friction: str | None = "same",
+    armature: str = "same",
     weight: float = 1.0,
     ridge: float = 1e-8,
 ) -> ControllerStart:
-    r"""Return ``theta0`` and ``Gamma`` for a controller from an identification.
+    r"""Return ``theta0`` and ``Gamma`` for a composite controller from an identification.
+
+    The controller works in the base parameters of the identified robot with
+    the per-joint columns ``friction`` and ``armature`` (give it the same
+    keywords: :attr:`ControllerStart.options`). A column the controller does
+    not adapt is a known term of its model: the identified armature is in
+    :attr:`ControllerStart.robot`; friction it does not adapt is left out.
 
     Args:
         result: The identification.
-        parametrization: The controller's (``None``/``"base"``, ``"standard"`` or
-            a Parametrization of the identified robot).
+        friction: Friction columns of the controller (``None``, ``"viscous"``,
+            ...); ``"same"``: those identified.
+        armature: ``"known"``, ``"identify"``, or ``"same"`` (as identified).
         weight: Trust in the log, in (0, 1]: the information is scaled by it.
         ridge: Relative ridge :math:`\epsilon / \max\operatorname{eig}` added to
             the information before inversion (> 0).
@@ -86,7 +96,8 @@ def controller_start(
         The controller's start.
 
     Raises:
-        ParameterError: ``weight`` outside (0, 1] or ``ridge`` not positive.
+        ParameterError: ``weight`` outside (0, 1], ``ridge`` not positive, or a
+            column the identification did not estimate.
     """
     weight = positive_scalar(weight, "weight")
     if weight > 1.0:
@@ -97,21 +108,38 @@ def controller_start(
             expected="(0, 1]",
         )
     ridge = positive_scalar(ridge, "ridge")
+    identified = result.terms.options()
+    options = {
+        "friction": identified["friction"] if friction == "same" else friction,
+        "armature": identified["armature"] if armature == "same" else armature,
+        "coulomb_smoothing": identified["coulomb_smoothing"],
+    }
     robot = result.identified_robot()
-    par = resolve_parametrization(robot, parametrization)
-    nparams = 10 * robot.nbodies
-    eye = np.eye(nparams)
-    E = np.stack([np.asarray(par.project(eye[i][None, :]), dtype=float)[0] for i in range(nparams)])
-    rigid = result.information[:nparams, :nparams]
-    information = weight * result.dt * (E.T @ rigid @ E)
+    par = BaseParameters(robot, **options)
+    names = standard_names(robot) + list(result.terms.names)
+    wanted = StandardParameters(robot, **options).names
+    missing = [name for name in wanted if name not in names]
+    if missing:
+        raise ParameterError(
+            f"the controller's columns {missing[:3]} were not identified (identified:"
+            f" friction={identified['friction']!r}, armature={identified['armature']!r})",
+            name="friction",
+            value=options,
+            expected=identified,
+        )
+    index = [names.index(name) for name in wanted]
+    x = result.estimate[index]
+    A = result.information[np.ix_(index, index)]
+    E = par.projection
+    information = weight * result.dt * (E.T @ A @ E)
     information = 0.5 * (information + information.T)
     top = max(float(np.linalg.eigvalsh(information)[-1]), 1e-300)
     gain = np.linalg.inv(information + ridge * top * np.eye(information.shape[0]))
-    theta0 = np.asarray(par.from_standard(result.standard), dtype=float)
     return ControllerStart(
         robot=robot,
-        theta0=theta0,
+        theta0=np.asarray(par.from_standard(x), dtype=float),
         Gamma=0.5 * (gain + gain.T),
         parametrization=par,
         information=information,
+        options={"friction": options["friction"], "armature": options["armature"]},
     )

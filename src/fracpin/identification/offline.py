@@ -47,9 +47,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import IdentificationError, ParameterError
-from ..fractional import FilterBank
-from ..fractional.prefilter import Prefilter
 from ..regressors.filtered import FilteredRegressor
+from ..regressors.joint_terms import ARMATURE_MODES, COULOMB_SMOOTHING, JointTerms
 from ..regressors.parametrization import (
     StandardParameters,
     regroup,
@@ -61,13 +60,11 @@ from ..robots.robot import Robot, require_robot
 from ..types import FloatArray
 from ..validation import check_choice, check_order, positive_scalar
 from .consistency import body_scales, consistent_fit, pseudo_inertia_margins
-from .joint_terms import COULOMB_SMOOTHING, JointTerms
 from .log import JointLog, LogSegment, read_log
 from .smoothing import edge_samples, zero_phase_velocity
 
 __all__ = ["FitStatistics", "IdentificationResult", "Validation", "identify", "validate"]
 
-ARMATURE_MODES = ("known", "identify")
 TORQUE_TIMINGS = ("hold", "sampled")
 _BLOCK = 128  # samples stacked per normal-equation update
 _MAX_VALIDATION = 20_000  # held-out samples kept for the validation figure
@@ -145,7 +142,7 @@ class IdentificationResult:
         joint_names: Joint order of every per-joint vector.
         friction: Friction model identified (``"none"``, ``"viscous"``, ...).
         armature_mode: ``"known"`` (the robot's, not fitted) or ``"identify"``.
-        terms: The per-joint columns (:class:`~fracpin.identification.joint_terms.JointTerms`).
+        terms: The per-joint columns (:class:`~fracpin.regressors.joint_terms.JointTerms`).
         base_names: Name of each base combination.
         base: Least-squares base estimate :math:`\theta_{LS}`.
         base_std: Its standard deviations.
@@ -153,11 +150,13 @@ class IdentificationResult:
         covariance: Covariance of :math:`\theta_{LS}`.
         regrouping: :math:`K`, shape ``(p, n)``.
         independent: Column of ``x`` each base parameter starts from.
+        estimate: The consistent estimate of ``x = [pi, terms]``.
         standard: Consistent standard parameters (10 per body).
         standard_ls: Standard parameters closest to the prior with :math:`K x = \theta_{LS}`
             (not necessarily physical).
         viscous: Viscous friction per joint [N m s/rad] (consistent estimate).
         coulomb: Coulomb friction per joint [N m].
+        offset: Constant friction offset per joint [N m] (zero unless identified).
         armature: Armature per joint [kg m²] (the robot's when ``"known"``).
         unexcited: One string per direction of :math:`\theta` the data did not excite.
         non_physical_ls: Joints whose body is not physically consistent in ``standard_ls``.
@@ -182,10 +181,12 @@ class IdentificationResult:
     covariance: FloatArray
     regrouping: FloatArray
     independent: list[int]
+    estimate: FloatArray
     standard: FloatArray
     standard_ls: FloatArray
     viscous: FloatArray
     coulomb: FloatArray
+    offset: FloatArray
     armature: FloatArray
     unexcited: list[str]
     non_physical_ls: list[str]
@@ -263,9 +264,8 @@ def identify(
     start = time.perf_counter()
     require_robot(robot, "identify")
     friction_name = "none" if friction is None else friction
-    terms = JointTerms(
-        list(robot.joint_names), friction_name, armature == "identify", coulomb_smoothing
-    )
+    friction_option = None if friction_name == "none" else friction_name
+    terms = JointTerms.from_options(robot, friction_option, armature, coulomb_smoothing)
     check_choice(armature, ARMATURE_MODES, "armature")
     check_choice(torque, TORQUE_TIMINGS, "torque")
     lam = positive_scalar(lam, "lam")
@@ -292,9 +292,7 @@ def identify(
         "excitation_tolerance": excitation_tolerance,
         "coulomb_smoothing": terms.coulomb_smoothing,
     }
-    passes = _filter_log(
-        robot, joint_log, terms, settings, holdout, independent, armature == "known"
-    )
+    passes = _filter_log(robot, joint_log, terms, settings, holdout, independent)
     accumulator, kept, dt = passes.normal, passes.kept, passes.dt
     if accumulator.samples <= K.shape[0] // robot.nv + 1:
         raise IdentificationError(
@@ -341,11 +339,17 @@ def identify(
     x_ls = _closest(prior, K, theta, _scales(robot, terms, theta, independent))
     margins_ls = pseudo_inertia_margins(x_ls[:nparams])
     non_physical = [robot.joint_names[i] for i in np.flatnonzero(margins_ls <= 0.0)]
-    extra_scale = np.maximum(np.abs(x_ls[nparams:]), 1e-3) if terms.dim else None
-    fit = consistent_fit(A, b, c, robot.parameters, extra_scales=extra_scale, solver=solver)
+    extra_scale = np.maximum(np.abs(x_ls[nparams:]), 1e-3) if terms.count else None
+    signed = np.zeros(terms.count, dtype=bool)  # the friction offset may have either sign
+    if "offset" in terms.kinds:
+        block = terms.kinds.index("offset")
+        signed[block * robot.nv : (block + 1) * robot.nv] = True
+    fit = consistent_fit(
+        A, b, c, robot.parameters, extra_scales=extra_scale, free_extras=signed, solver=solver
+    )
     x = fit.x
     theta_c = K @ x
-    values = terms.split(x[nparams:])
+    values = _term_values(terms, x[nparams:])
     arm = values["armature"] if armature == "identify" else robot.armature
     norm_y = math.sqrt(max(c, 1e-300))
     validation = _validation(kept, theta_c, theta) if kept else None
@@ -377,10 +381,12 @@ def identify(
         covariance=covariance,
         regrouping=K,
         independent=list(independent),
+        estimate=x.copy(),
         standard=x[:nparams].copy(),
         standard_ls=x_ls[:nparams].copy(),
         viscous=values["viscous"],
         coulomb=values["coulomb"],
+        offset=values["offset"],
         armature=np.asarray(arm, dtype=float).copy(),
         unexcited=unexcited,
         non_physical_ls=non_physical,
@@ -420,7 +426,6 @@ def _filter_log(
     settings: Mapping[str, Any],
     holdout: float,
     independent: list[int],
-    armature_known: bool,
 ) -> _Passes:
     """Run every segment through the filters; the last ``holdout`` of the time is kept apart."""
     segments = joint_log.segments(float(settings["max_gap"]), min_samples=2)
@@ -432,10 +437,11 @@ def _filter_log(
     dt = segments[0].dt
     t_first = segments[0].t[0]
     t_split = t_first + (1.0 - holdout) * (segments[-1].t[-1] - t_first) if holdout else np.inf
-    normal = _Normal(10 * robot.nbodies + terms.dim)
+    normal = _Normal(10 * robot.nbodies + terms.count)
     kept: list[tuple[FloatArray, FloatArray, FloatArray]] = []
-    regressor = Regressor(robot)
-    parametrization = StandardParameters(robot)
+    options = terms.options()
+    regressor = Regressor(robot, **options)
+    parametrization = StandardParameters(robot, **options)
     cutoff = float(settings["velocity_cutoff"])
     edge = edge_samples(cutoff, dt)
     used = []
@@ -446,7 +452,6 @@ def _filter_log(
         _pass(
             robot,
             segment,
-            terms,
             parametrization,
             regressor,
             float(settings["lam"]),
@@ -458,7 +463,6 @@ def _filter_log(
             normal,
             kept,
             independent,
-            armature_known,
         )
     return _Passes(normal, kept, dt, used, any(s.resampled for s in segments))
 
@@ -516,7 +520,6 @@ def validate(
         result.settings,
         1.0,
         independent,
-        result.armature_mode == "known",
     )
     if not passes.kept:
         raise IdentificationError(
@@ -546,14 +549,19 @@ class _Normal:
 
 def _structural_base(robot: Robot, terms: JointTerms) -> tuple[FloatArray, list[int]]:
     """Base combinations of ``[pi, terms]``: QR regrouping at seeded random states."""
-    nparams = 10 * robot.nbodies
-    count = max(50, -(-4 * (nparams + terms.dim) // robot.nv))
+    regressor = Regressor(robot, **terms.options())
+    count = max(50, -(-4 * regressor.nparams // robot.nv))
     q, v, a = sample_states(robot, count, 0)
-    Y = Regressor(robot).torque_batch(q, v, a)
-    if terms.dim:
-        extra = np.stack([terms.columns(v[i], a[i]) for i in range(count)])
-        Y = np.concatenate([Y, extra], axis=2)
-    return regroup(Y.reshape(-1, nparams + terms.dim))
+    Y = regressor.torque_batch(q, v, a)
+    return regroup(Y.reshape(-1, regressor.nparams))
+
+
+def _term_values(terms: JointTerms, values: FloatArray) -> dict[str, FloatArray]:
+    """Per-joint values of every kind (viscous, coulomb, offset, armature); zeros if absent."""
+    out = {kind: np.zeros(terms.nv) for kind in ("viscous", "coulomb", "offset", "armature")}
+    if terms.count:
+        out.update(terms.split(values))
+    return out
 
 
 def _base_names(
@@ -568,7 +576,7 @@ def _base_names(
 
 def _prior(robot: Robot, terms: JointTerms) -> FloatArray:
     """Prior values of ``[pi, terms]``: the URDF's inertias, no friction, the robot's armature."""
-    extra = np.zeros(terms.dim)
+    extra = np.zeros(terms.count)
     if "armature" in terms.kinds:
         index = terms.kinds.index("armature")
         extra[index * robot.nv : (index + 1) * robot.nv] = robot.armature
@@ -580,7 +588,7 @@ def _scales(
 ) -> FloatArray:
     """Typical sizes of ``[pi, terms]`` (for the prior-closest standard vector)."""
     nparams = 10 * robot.nbodies
-    extra = np.ones(terms.dim)
+    extra = np.ones(terms.count)
     for row, index in enumerate(independent):
         if index >= nparams:
             extra[index - nparams] = max(abs(float(theta[row])), 1e-3)
@@ -616,7 +624,6 @@ def _continuous_columns(robot: Robot) -> list[int]:
 def _pass(
     robot: Robot,
     segment: LogSegment,
-    terms: JointTerms,
     parametrization: StandardParameters,
     regressor: Regressor,
     lam: float,
@@ -628,7 +635,6 @@ def _pass(
     accumulator: _Normal,
     kept: list[tuple[FloatArray, FloatArray, FloatArray]],
     independent: list[int],
-    armature_known: bool,
 ) -> None:
     """Filter one segment; add fit rows to ``accumulator``, held-out rows to ``kept``."""
     dt = segment.dt
@@ -644,26 +650,11 @@ def _pass(
     t = segment.t[span]
     # torque held over the period ending at sample k (k >= 1)
     applied = 0.5 * (tau[1:] + tau[:-1]) if torque == "sampled" else tau[:-1]
+    # friction and identified armature are columns of the regressor; a known armature is
+    # removed from y by the filtered regressor itself
     filtered = FilteredRegressor(robot, parametrization, alpha, lam, dt, regressor=regressor)
-    nparams = parametrization.dim
-    extra = np.zeros((t.size - 1, robot.nv, 0))
-    if terms.dim:
-        # the same filter as the rigid-body columns and the torque: the fractional bank,
-        # then the filtered regressor's prefilter when it has one
-        bank = FilterBank([alpha], lam, dt, shape=(robot.nv, len(terms.kinds)))
-        extra = bank.filter(terms.held_inputs(v, dt))
-        if filtered.prefilter is not None:
-            prefilter = Prefilter(filtered.prefilter.cutoff, dt, filtered.prefilter.order)
-            extra = np.stack([prefilter.step(sample) for sample in extra])
-        extra = extra[:, 0]
-    # FilteredRegressor removes the robot's known armature torque from y; when the armature
-    # is identified, its column (same input, same filter) puts that known part back
-    restore: tuple[slice, FloatArray] | None = None
-    if not armature_known and "armature" in terms.kinds and np.any(robot.armature):
-        index = terms.kinds.index("armature")
-        restore = (slice(index * robot.nv, (index + 1) * robot.nv), robot.armature)
     filtered.update_trusted(q_conf[0], v[0], applied[0])  # the filters start at rest here
-    block_W = np.empty((_BLOCK, robot.nv, nparams))
+    block_W = np.empty((_BLOCK, robot.nv, parametrization.dim))
     block_y = np.empty((_BLOCK, robot.nv))
     validation_left = _MAX_VALIDATION - sum(item[0].size for item in kept)
     for start in range(1, t.size, _BLOCK):
@@ -673,17 +664,12 @@ def _pass(
             W, y = filtered.update_trusted(q_conf[k], v[k], applied[k - 1])
             block_W[i] = W[0]
             block_y[i] = y[0]
-        columns = terms.expand(extra[start - 1 : stop - 1])
-        rows = np.concatenate([block_W[:count], columns], axis=2)
-        targets = block_y[:count].copy()
-        if restore is not None:
-            targets += (
-                rows[:, :, nparams + restore[0].start : nparams + restore[0].stop] @ restore[1]
-            )
+        rows = block_W[:count]
+        targets = block_y[:count]
         fit = t[start:stop] < t_split
         if np.any(fit):
             accumulator.add(rows[fit], targets[fit])
         if not np.all(fit) and validation_left > 0:
             held = np.flatnonzero(~fit)[:validation_left]
             validation_left -= held.size
-            kept.append((t[start:stop][held], rows[held][:, :, independent], targets[held]))
+            kept.append((t[start:stop][held], rows[held][:, :, independent], targets[held].copy()))

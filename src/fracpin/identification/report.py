@@ -87,6 +87,8 @@ def parameters_document(result: IdentificationResult) -> dict[str, Any]:
         "viscous_std": _term_std(result, "viscous"),
         "coulomb": result.coulomb,
         "coulomb_std": _term_std(result, "coulomb"),
+        "offset": result.offset,
+        "offset_std": _term_std(result, "offset"),
         "armature": result.armature,
         "armature_std": _term_std(result, "armature"),
         "regrouping": result.regrouping,
