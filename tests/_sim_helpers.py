@@ -113,3 +113,24 @@ def sine_traj(t):
 def rotor(inertia: float = 0.2) -> PinRobot:
     """A balanced rotor about z: q'' = tau / inertia exactly."""
     return pendulum(mass=inertia / 0.25, length=0.5, gravity=0.0)
+
+
+def rotor_urdf(inertia: float = 0.05, effort: float = 7.0, name: str = "rotor") -> str:
+    """URDF of a balanced rotor about z (centre of mass on the axis): J q'' = tau - friction."""
+    return f"""<robot name="{name}">
+  <link name="base"/>
+  <link name="wheel">
+    <inertial>
+      <origin xyz="0 0 0.1"/>
+      <mass value="1.0"/>
+      <inertia ixx="{inertia}" ixy="0" ixz="0" iyy="{inertia}" iyz="0" izz="{inertia}"/>
+    </inertial>
+  </link>
+  <joint name="spin" type="revolute">
+    <parent link="base"/>
+    <child link="wheel"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-100" upper="100" effort="{effort}" velocity="100"/>
+  </joint>
+</robot>
+"""

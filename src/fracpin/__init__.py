@@ -102,6 +102,7 @@ _EXPORTS: dict[str, str] = {
     "SimulationDiverged": "errors",
     "ResultFileError": "errors",
     "ViewerError": "errors",
+    "MissingDependencyError": "errors",
     "FracpinWarning": "errors",
     "LogError": "errors",
     "IdentificationError": "errors",
@@ -157,6 +158,8 @@ _SUBMODULES: dict[str, str] = {
     "paper": "studies.paper",
     "plots": "viz.figures",
     "excitation": "identification.excitation",
+    "plants": "simulation.plants",
+    "sensors": "simulation.sensors",
 }
 
 __all__ = [

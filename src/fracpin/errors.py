@@ -117,6 +117,13 @@ class IdentificationError(FracpinError, RuntimeError):
     """An identification that cannot be carried out (too little data, solver failure)."""
 
 
+class MissingDependencyError(FracpinError, ImportError):
+    """An optional dependency that a feature needs is not installed.
+
+    Attributes: ``package`` (what to install), ``extra`` (the fracpin extra that has it).
+    """
+
+
 class FracpinWarning(UserWarning):
     """Base of the warnings fracpin emits (missing meshes, poor excitation...)."""
 
@@ -133,6 +140,7 @@ __all__ = [
     "FracpinWarning",
     "IdentificationError",
     "LogError",
+    "MissingDependencyError",
     "NonFiniteError",
     "ParameterError",
     "ResultFileError",

@@ -5,7 +5,11 @@ Every layer imports these from here, and none defines them again:
 - :data:`FloatArray`, :data:`Triple`, :data:`Diagnostics`: array aliases;
 - :class:`RobotLike`: what the simulator needs of a robot model;
 - :class:`Trajectory`: any callable ``t -> (q_d, v_d, a_d)``;
-- :class:`Controller`: what the simulator (or a user's own loop) needs of a controller.
+- :class:`Controller`: what the simulator (or a user's own loop) needs of a controller,
+  and :class:`TorqueFeedback`: how it learns the torque actually applied;
+- :class:`PlantLike`: what the simulator drives (:mod:`fracpin.plants`, or a user's
+  own simulator); :class:`SensorLike`: what turns the plant's state into a
+  measurement (:mod:`fracpin.sensors`); :class:`JointState`: a ``(q, v)`` pair.
 
 The controller protocol.
 
@@ -38,14 +42,28 @@ Every controller exposes, after each :meth:`Controller.update`:
       Lyapunov function :math:`\tfrac12 s^T M s + \tfrac12 \tilde\theta^T P^{-1}\tilde\theta`
       when the true parameters were given (float).
 
+The torque actually applied. A controller that identifies its parameters
+from the torque (the composite controller's filters) must see the torque the
+joints got, not its command, when the two differ (saturation at the torque
+limits, an actuator model). Such a controller follows :class:`TorqueFeedback`:
+after each :meth:`Controller.update`, the loop calls
+``controller.notify_applied_torque(tau_applied)`` with the torque held until
+the next sample. :func:`~fracpin.simulate` does so after every update, with
+the torque the plant's :meth:`PlantLike.step` returns; a user's own loop on
+real hardware calls it with what the drives report (or the command clipped at
+their limits). Measurements that arrive ``d`` samples late are paired with
+the torque that produced them by the controller itself
+(``CompositeAdaptiveController(..., delay=d)``), never by the caller.
+
 Example:
     >>> tau = controller.update(t, q, v, q_d, v_d, a_d)   # hold tau until t + dt
+    >>> controller.notify_applied_torque(np.clip(tau, -limits, limits))
     >>> controller.theta, controller.diagnostics["s"]
 """
 
 from __future__ import annotations
 
-from typing import Protocol, runtime_checkable
+from typing import Any, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -130,4 +148,87 @@ class Controller(Protocol):
         ...
 
 
-__all__ = ["Controller", "Diagnostics", "FloatArray", "RobotLike", "Trajectory", "Triple"]
+@runtime_checkable
+class TorqueFeedback(Protocol):
+    """A controller that must know the torque actually applied (see the module docstring)."""
+
+    def notify_applied_torque(self, tau: ArrayLike) -> None:
+        """Record the torque held from the last :meth:`Controller.update` to the next sample.
+
+        Args:
+            tau: Torque the joints got, shape (nv,) [N m] (the command after saturation).
+        """
+        ...
+
+
+class JointState(NamedTuple):
+    """A joint state: configuration ``q`` (nq,) [rad or m], velocity ``v`` (nv,) [rad/s or m/s]."""
+
+    q: FloatArray
+    v: FloatArray
+
+
+@runtime_checkable
+class PlantLike(Protocol):
+    """What :func:`~fracpin.simulate` drives: the simulated arm.
+
+    :class:`fracpin.plants.PinocchioPlant` and :class:`fracpin.plants.MujocoPlant`
+    follow it; so can any simulator (see ``examples/own_simulator.py``). The
+    state is in the coordinates of the controller's robot: same joints, same
+    order, continuous joints as ``(cos, sin)`` pairs in ``q``.
+
+    Optional: ``name`` (recorded), ``describe() -> dict`` (JSON-able settings,
+    recorded in the result's metadata), ``torque_limits`` ((nv,) or ``None``).
+    """
+
+    nq: int
+    nv: int
+
+    @property
+    def q(self) -> FloatArray:
+        """Configuration now, shape (nq,) [rad or m]."""
+        ...
+
+    @property
+    def v(self) -> FloatArray:
+        """Joint velocity now, shape (nv,) [rad/s or m/s]."""
+        ...
+
+    def reset(self, q: FloatArray, v: FloatArray) -> None:
+        """Put the plant in the state ``(q, v)``."""
+        ...
+
+    def step(self, tau: FloatArray, duration: float) -> FloatArray:
+        """Hold the torque ``tau`` [N·m] for ``duration`` [s] (zero-order hold).
+
+        Returns:
+            The torque the joints actually got (e.g. ``tau`` after saturation), shape (nv,).
+        """
+        ...
+
+
+@runtime_checkable
+class SensorLike(Protocol):
+    """What turns the plant's true state into the measurement (:mod:`fracpin.sensors`)."""
+
+    def reset(self, robot: Any, q: FloatArray, v: FloatArray, dt: float) -> None:
+        """Start a run from the state ``(q, v)`` of ``robot``, sampled every ``dt`` [s]."""
+        ...
+
+    def measure(self, q: FloatArray, v: FloatArray) -> JointState:
+        """The measurement the controller gets at this sample, from the true state."""
+        ...
+
+
+__all__ = [
+    "Controller",
+    "Diagnostics",
+    "FloatArray",
+    "JointState",
+    "PlantLike",
+    "RobotLike",
+    "SensorLike",
+    "TorqueFeedback",
+    "Trajectory",
+    "Triple",
+]

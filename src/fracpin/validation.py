@@ -197,6 +197,25 @@ def finite_scalar(value: Any, name: str) -> float:
     return number
 
 
+def check_count(value: Any, name: str, minimum: int = 0) -> int:
+    """Return ``value`` as an ``int`` >= ``minimum`` (a number of samples, a seed...).
+
+    Args:
+        value: An integer (not a bool, not a float).
+        name: Argument name used in the message.
+        minimum: Smallest admissible value.
+
+    Raises:
+        ParameterError: Not an integer, or below ``minimum``.
+    """
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum:
+        raise ParameterError(
+            f"{name} must be an integer >= {minimum}, got {value!r}",
+            name=name, value=value, expected=f"integer >= {minimum}",
+        )  # fmt: skip
+    return int(value)
+
+
 def require_attributes(value: Any, name: str, attributes: Sequence[str]) -> None:
     """Raise :class:`ParameterError` unless ``value`` has every attribute of its protocol.
 

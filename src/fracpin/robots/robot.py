@@ -240,6 +240,22 @@ class Robot:
         return np.array(self.model.armature, dtype=float)
 
     @property
+    def locked_joints(self) -> dict[str, float]:
+        """Joints of the URDF removed from the model, and the value each is held at [rad or m]."""
+        full, q = self._full_model, self._locked_q
+        held: dict[str, float] = {}
+        for jid in self._locked_ids:
+            joint = full.joints[jid]
+            if q is None:
+                value = 0.0
+            elif _continuous(joint):
+                value = math.atan2(float(q[joint.idx_q + 1]), float(q[joint.idx_q]))
+            else:
+                value = float(q[joint.idx_q])
+            held[str(full.names[jid])] = value
+        return held
+
+    @property
     def has_continuous_joints(self) -> bool:
         """True when some joint is continuous (then ``nq > nv``)."""
         return self.nq != self.nv

@@ -31,7 +31,7 @@ def _stiffness(setup: SimulationSetup, controller: Controller, q_rows: FloatArra
         kd = kd * np.eye(setup.nv) if kd.ndim == 0 else (np.diag(kd) if kd.ndim == 1 else kd)
         picks = q_rows[np.linspace(0, len(q_rows) - 1, min(50, len(q_rows))).astype(int)]
         rates = [
-            float(eigh(kd, np.asarray(setup.plant.mass_matrix(qi)), eigvals_only=True).max())
+            float(eigh(kd, np.asarray(setup.robot.mass_matrix(qi)), eigvals_only=True).max())
             for qi in picks
             if np.all(np.isfinite(qi))
         ]

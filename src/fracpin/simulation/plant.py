@@ -1,18 +1,27 @@
-"""The plant's fast dynamics: direct Pinocchio calls and the RK4 integrator.
+"""The plant's fast dynamics: direct Pinocchio calls, the RK4 integrator, the plants' checks.
 
 :func:`plant_dynamics` picks the cheapest correct forward-dynamics and
 configuration-integration functions of a plant; :func:`make_rk4_step` builds one
 classical Runge–Kutta 4 step with constant torque from them, on a vector
-space or on the joint manifold.
+space or on the joint manifold. :class:`RK4Plant` drives any robot's forward
+dynamics through the plant protocol (what :func:`~fracpin.simulate` makes of a
+``plant=`` robot). :func:`joint_values`, :func:`torque_limit_vector` and
+:func:`substep_count` check what every plant takes.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
+from ..errors import DimensionError, ParameterError
 from ..types import FloatArray, RobotLike
+from ..validation import as_float, as_vector, positive_scalar
+
+Stepper = Callable[[FloatArray, FloatArray, FloatArray], tuple[FloatArray, FloatArray]]
 
 
 def plant_dynamics(
@@ -134,4 +143,190 @@ def make_rk4_step(
     return step_manifold
 
 
-__all__ = ["make_rk4_step", "plant_dynamics"]
+def joint_values(
+    value: ArrayLike | None, nv: int, name: str, default: ArrayLike = 0.0
+) -> FloatArray:
+    """One non-negative number a joint: a scalar for every joint or an ``(nv,)`` vector.
+
+    Args:
+        value: Scalar, ``(nv,)`` array, or ``None`` for ``default``.
+        nv: Number of joints.
+        name: Argument name for the message.
+        default: Value used for ``None``.
+
+    Returns:
+        A new ``(nv,)`` float array.
+
+    Raises:
+        DimensionError: Neither a scalar nor of shape ``(nv,)``.
+        ParameterError: Negative or not finite.
+    """
+    array = as_float(default if value is None else value, name)
+    if array.ndim == 0:
+        array = np.full(nv, float(array))
+    elif array.shape != (nv,):
+        raise DimensionError(
+            f"{name} must be a scalar or have shape ({nv},), got shape {array.shape}",
+            name=name, expected=(nv,), got=array.shape,
+        )  # fmt: skip
+    if not np.all(np.isfinite(array)) or np.any(array < 0.0):
+        raise ParameterError(
+            f"{name} must be finite and >= 0, got {array}", name=name, value=array,
+            expected="finite, >= 0",
+        )  # fmt: skip
+    return np.array(array, dtype=float)
+
+
+def torque_limit_vector(
+    torque_limits: bool | ArrayLike | None, effort: ArrayLike
+) -> FloatArray | None:
+    """A saturation: ``True`` for the URDF effort limits, ``False``/``None`` for none.
+
+    Args:
+        torque_limits: ``True`` (``effort``), ``False`` or ``None`` (no saturation),
+            or the limits [N·m or N], a scalar or one a joint (``inf``: none).
+        effort: The robot's effort limits ``(nv,)`` [N·m or N] (``inf``: none).
+
+    Returns:
+        The ``(nv,)`` limits, or ``None`` when no joint is limited.
+
+    Raises:
+        DimensionError: Limits of another size than the robot's.
+        ParameterError: A limit that is not > 0.
+    """
+    if torque_limits is None or torque_limits is False:
+        return None
+    nv = int(np.shape(effort)[0])
+    array = as_float(effort if torque_limits is True else torque_limits, "torque_limits")
+    try:
+        array = np.broadcast_to(array, (nv,)).copy()
+    except ValueError as exc:
+        raise DimensionError(
+            f"torque_limits must be True, a scalar or have shape ({nv},),"
+            f" got shape {array.shape}",
+            name="torque_limits", expected=(nv,), got=array.shape,
+        ) from exc  # fmt: skip
+    if np.any(np.isnan(array)) or np.any(array <= 0.0):
+        raise ParameterError(
+            f"torque_limits must be > 0 (inf for none), got {array}",
+            name="torque_limits", value=array, expected="> 0",
+        )  # fmt: skip
+    return None if np.all(np.isinf(array)) else array
+
+
+def substep_count(duration: float, timestep: float | None) -> int:
+    """Integration steps of ``timestep`` [s] in ``duration`` [s] (1 for ``timestep=None``).
+
+    Raises:
+        ParameterError: ``duration`` is not > 0, or not a whole number of ``timestep``.
+    """
+    duration = positive_scalar(duration, "duration")
+    if timestep is None:
+        return 1
+    n = round(duration / timestep)
+    if n < 1 or abs(n * timestep - duration) > 1e-9 * duration:
+        raise ParameterError(
+            f"the plant steps by {timestep:g} s, which does not divide the control period"
+            f" {duration:g} s: make the control period a whole multiple of the plant's timestep",
+            name="duration", value=duration, expected=f"multiple of {timestep:g} s",
+        )  # fmt: skip
+    return int(n)
+
+
+class RK4Plant:
+    r"""A robot's forward dynamics integrated by classical RK4, the torque held (plant protocol).
+
+    What :func:`~fracpin.simulate` makes of a robot given as ``plant=``; the
+    base of :class:`~fracpin.simulation.pinocchio_plant.PinocchioPlant`.
+
+    Args:
+        robot: The simulated robot (``forward_dynamics``, ``integrate``; true parameters).
+        timestep: RK4 step [s]; ``None``: one step a control period.
+        forward: ``forward(q, v, tau)`` to use instead of the robot's (by
+            default the fastest equivalent that :func:`plant_dynamics` finds at
+            the first :meth:`reset`).
+        integrate: With ``forward``: ``integrate(q, dq)``, or ``None`` for addition.
+    """
+
+    def __init__(
+        self,
+        robot: RobotLike,
+        *,
+        timestep: float | None = None,
+        forward: Callable[..., FloatArray] | None = None,
+        integrate: Callable[[FloatArray, FloatArray], FloatArray] | None = None,
+    ) -> None:
+        self.robot = robot
+        self.name = str(getattr(robot, "name", type(robot).__name__))
+        self.nq, self.nv = int(robot.nq), int(robot.nv)
+        self.timestep = None if timestep is None else positive_scalar(timestep, "timestep")
+        self.torque_limits: FloatArray | None = None
+        self._dynamics = None if forward is None else (forward, integrate)
+        self._steppers: dict[float, tuple[int, Stepper]] = {}
+        self._q = np.zeros(self.nq)
+        self._v = np.zeros(self.nv)
+
+    @property
+    def q(self) -> FloatArray:
+        """Configuration now, shape ``(nq,)`` [rad or m] (a copy)."""
+        return self._q.copy()
+
+    @property
+    def v(self) -> FloatArray:
+        """Joint velocity now, shape ``(nv,)`` [rad/s or m/s] (a copy)."""
+        return self._v.copy()
+
+    def reset(self, q: ArrayLike, v: ArrayLike) -> None:
+        """Put the plant in the state ``(q, v)`` [rad, rad/s] (copied)."""
+        self._q = as_vector(q, self.nq, "q").copy()
+        self._v = as_vector(v, self.nv, "v").copy()
+        if self._dynamics is None:
+            self._dynamics = plant_dynamics(self.robot, self._q, self._v)
+
+    def step(self, tau: ArrayLike, duration: float) -> FloatArray:
+        """Hold the torque ``tau`` [N·m] for ``duration`` [s]; return the torque applied.
+
+        Args:
+            tau: Commanded joint torque, shape ``(nv,)`` [N·m].
+            duration: Control period [s] (a whole number of ``timestep``).
+
+        Returns:
+            The torque the joints got: ``tau`` clipped at ``torque_limits`` [N·m].
+        """
+        applied = as_vector(tau, self.nv, "tau")
+        if self.torque_limits is not None:
+            applied = np.clip(applied, -self.torque_limits, self.torque_limits)
+        stepper = self._steppers.get(duration)
+        if stepper is None:
+            if self._dynamics is None:
+                self._dynamics = plant_dynamics(self.robot, self._q, self._v)
+            forward, integrate = self._dynamics
+            n = substep_count(duration, self.timestep)
+            stepper = (n, make_rk4_step(forward, integrate, self.nv, duration / n))
+            self._steppers[duration] = stepper
+        n, rk4 = stepper
+        q, v = self._q, self._v
+        for _ in range(n):
+            q, v = rk4(q, v, applied)
+        self._q, self._v = q, v
+        return applied
+
+    def describe(self) -> dict[str, Any]:
+        """The plant's settings, JSON-able (recorded in a run's metadata)."""
+        return {
+            "kind": "rk4",
+            "robot": self.name,
+            "integrator": "rk4",
+            "timestep": self.timestep,
+            "torque_limits": None if self.torque_limits is None else self.torque_limits.tolist(),
+        }
+
+
+__all__ = [
+    "RK4Plant",
+    "joint_values",
+    "make_rk4_step",
+    "plant_dynamics",
+    "substep_count",
+    "torque_limit_vector",
+]

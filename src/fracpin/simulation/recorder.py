@@ -43,7 +43,11 @@ class Recorder:
         self.q_d = np.empty((rows, nq))
         self.v_d = np.empty((rows, nv))
         self.tau = np.empty((rows, nv))
-        self.tau_cmd = np.empty((rows, nv)) if setup.limits is not None else None
+        saturates = setup.limits is not None or setup.plant_limits is not None
+        self.tau_cmd = np.empty((rows, nv)) if saturates else None
+        measured = setup.sensor is not None
+        self.q_measured = np.empty((rows, nq)) if measured else None
+        self.v_measured = np.empty((rows, nv)) if measured else None
         theta = getattr(controller, "theta", None)
         self.has_theta = theta is not None
         size = np.asarray(theta).size if theta is not None else 0
@@ -113,11 +117,14 @@ class Recorder:
         extras = dict(diag)
         if self.tau_cmd is not None:
             extras["tau_command"] = self.tau_cmd[:rows]
+        if self.q_measured is not None and self.v_measured is not None:
+            extras["q_measured"] = self.q_measured[:rows]
+            extras["v_measured"] = self.v_measured[:rows]
         q, q_d = self.q[:rows], self.q_d[:rows]
-        if setup.integrate is None:
+        if setup.vector_space:
             e = q - q_d
         else:
-            difference = setup.plant.difference
+            difference = setup.robot.difference
             e = np.array([difference(b, a) for a, b in zip(q, q_d, strict=True)]).reshape(rows, nv)
         return SimulationResult(
             t=self.t[:rows].copy(), q=q.copy(), v=self.v[:rows].copy(), q_d=q_d.copy(),

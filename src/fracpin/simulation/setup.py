@@ -18,10 +18,10 @@ from numpy.typing import ArrayLike
 
 from ..errors import DimensionError, ParameterError, TrajectoryError
 from ..trajectories import JointTrajectory, ManifoldTrajectory
-from ..types import Controller, FloatArray, RobotLike, Trajectory
+from ..types import Controller, FloatArray, PlantLike, RobotLike, SensorLike, Trajectory
 from ..validation import as_vector, positive_scalar, require_attributes
 from ..version import __version__
-from .plant import plant_dynamics
+from .plant import RK4Plant, torque_limit_vector
 
 #: Samples of a batched trajectory evaluated at once (see :func:`trajectory_chunk`).
 TRAJECTORY_CHUNK = 4096
@@ -38,14 +38,19 @@ class SimulationSetup:
         trajectory: Desired trajectory ``t -> (q_d, v_d, a_d)``.
         duration: Simulated time [s].
         dt: Control and recording period [s].
-        plant: The simulated robot, or ``None`` for ``robot``.
+        plant: The plant (:class:`~fracpin.types.PlantLike`), a robot whose
+            forward dynamics are integrated (:class:`~fracpin.simulation.plant.RK4Plant`),
+            or ``None`` for ``robot``.
         q0: Initial configuration [rad or m], or ``None`` for ``q_d(0)``.
         v0: Initial velocity [rad/s or m/s], or ``None`` for ``v_d(0)``.
-        substeps: RK4 steps per control period.
-        torque_limits: Saturation of the applied torque [N·m or N], or ``None``.
+        substeps: RK4 steps per control period (for a robot given as ``plant``).
+        torque_limits: Saturation of the applied torque [N·m or N], ``True`` for
+            the robot's effort limits, or ``None``.
         theta_true: True parameters for the result, or ``None`` for the
             controller's ``theta_true``.
         max_speed: Velocity norm beyond which the run diverged [rad/s].
+        sensor: What the controller measures (:class:`~fracpin.types.SensorLike`),
+            or ``None`` for the true state.
 
     Raises:
         ParameterError: An argument is missing an attribute or out of range.
@@ -60,20 +65,22 @@ class SimulationSetup:
         trajectory: Trajectory,
         duration: float,
         dt: float,
-        plant: RobotLike | None,
+        plant: PlantLike | RobotLike | None,
         q0: ArrayLike | None,
         v0: ArrayLike | None,
         substeps: int,
-        torque_limits: ArrayLike | None,
+        torque_limits: bool | ArrayLike | None,
         theta_true: ArrayLike | None,
         max_speed: float,
+        sensor: SensorLike | None = None,
     ) -> None:
         require_attributes(robot, "robot", ("nq", "nv", "forward_dynamics", "integrate"))
-        if plant is not None:
-            require_attributes(plant, "plant", ("nq", "nv", "forward_dynamics", "integrate"))
         require_attributes(controller, "controller", ("update",))
+        if sensor is not None:
+            require_attributes(sensor, "sensor", ("reset", "measure"))
         self.robot = robot
-        self.plant = robot if plant is None else plant
+        self.sensor = sensor
+        self.plant_is_model = plant is None or plant is robot
         self.dt = positive_scalar(dt, "dt")
         duration = positive_scalar(duration, "duration")
         self.nsteps = max(1, round(duration / self.dt))
@@ -88,6 +95,7 @@ class SimulationSetup:
                 name="substeps", value=substeps, expected=">= 1",
             )  # fmt: skip
         self.substeps = int(substeps)
+        self.plant = _plant(robot, plant, self.dt, self.substeps)
         self.max_speed = positive_scalar(max_speed, "max_speed")
         self.nq, self.nv = int(robot.nq), int(robot.nv)
         if (self.plant.nq, self.plant.nv) != (self.nq, self.nv):
@@ -108,7 +116,10 @@ class SimulationSetup:
         self.q_d0, self.v_d0, self.a_d0 = _check_trajectory(trajectory, self.nq, self.nv)
         self.q0 = self.q_d0.copy() if q0 is None else as_vector(q0, self.nq, "q0")
         self.v0 = self.v_d0.copy() if v0 is None else as_vector(v0, self.nv, "v0")
-        self.limits = _torque_limits(torque_limits, self.nv)
+        effort = getattr(robot, "effort_limits", np.full(self.nv, np.inf))
+        self.limits = torque_limit_vector(torque_limits, np.asarray(effort, dtype=float))
+        plant_limits = getattr(self.plant, "torque_limits", None)
+        self.plant_limits = None if plant_limits is None else np.asarray(plant_limits, float)
         if theta_true is None:
             theta_true = getattr(controller, "theta_true", None)
         self.theta_true = None if theta_true is None else np.asarray(theta_true, dtype=float)
@@ -117,7 +128,25 @@ class SimulationSetup:
                 "theta_true must be finite", name="theta_true", value=self.theta_true,
                 expected="finite",
             )  # fmt: skip
-        self.forward, self.integrate = plant_dynamics(self.plant, self.q0, self.v0)
+        self.vector_space = self.nq == self.nv
+
+
+def _plant(
+    robot: RobotLike, plant: PlantLike | RobotLike | None, dt: float, substeps: int
+) -> PlantLike:
+    """The plant that :func:`~fracpin.simulate` drives: ``plant`` itself, or a robot under RK4."""
+    if plant is None or not hasattr(plant, "step"):
+        source = robot if plant is None else plant
+        require_attributes(source, "plant", ("nq", "nv", "forward_dynamics", "integrate"))
+        return RK4Plant(source, timestep=dt / substeps)
+    require_attributes(plant, "plant", ("nq", "nv", "q", "v", "reset", "step"))
+    if substeps != 1:
+        raise ParameterError(
+            f"substeps={substeps} applies to a robot given as plant; {type(plant).__name__}"
+            " integrates by its own timestep (set it when building the plant)",
+            name="substeps", value=substeps, expected="1 with a plant object",
+        )  # fmt: skip
+    return plant  # type: ignore[return-value]
 
 
 def _check_trajectory(trajectory: Trajectory, nq: int, nv: int) -> tuple[FloatArray, ...]:
@@ -201,26 +230,9 @@ def trajectory_chunk(
     return arrays[0], arrays[1], arrays[2]
 
 
-def _torque_limits(limits: ArrayLike | None, nv: int) -> FloatArray | None:
-    if limits is None:
-        return None
-    try:
-        array = np.broadcast_to(np.asarray(limits, dtype=float), (nv,)).copy()
-    except (TypeError, ValueError) as exc:
-        raise DimensionError(
-            f"torque_limits must be a scalar or have shape ({nv},),"
-            f" got {np.shape(limits)}",
-            name="torque_limits", expected=(nv,), got=np.shape(limits),
-        ) from exc  # fmt: skip
-    if np.any(np.isnan(array)) or np.any(array <= 0.0):
-        raise ParameterError(
-            f"torque_limits must be > 0 (inf for none), got {array}",
-            name="torque_limits", value=array, expected="> 0",
-        )  # fmt: skip
-    return None if np.all(np.isinf(array)) else array
-
-
-_SETTINGS = ("Lambda", "KD", "Gamma", "lam_f", "alpha", "alphas", "gain", "R", "dt", "dwell")
+_SETTINGS = (
+    "Lambda", "KD", "Gamma", "lam_f", "alpha", "alphas", "gain", "R", "dt", "dwell", "delay",
+)  # fmt: skip
 
 
 def run_metadata(
@@ -256,19 +268,22 @@ def run_metadata(
     except ImportError:  # pragma: no cover
         pass
     names = getattr(getattr(controller, "parametrization", None), "names", None)
+    plant = _describe(setup.plant)
     meta: dict[str, Any] = {
         "robot": getattr(setup.robot, "name", type(setup.robot).__name__),
         "joint_names": list(getattr(setup.robot, "joint_names", []) or []),
         "parameter_names": list(names) if names is not None else [],
         "plant": getattr(setup.plant, "name", type(setup.plant).__name__),
-        "plant_is_model": setup.plant is setup.robot,
+        "plant_is_model": setup.plant_is_model,
+        "plant_settings": plant,
+        "sensor": None if setup.sensor is None else _describe(setup.sensor),
         "controller": settings,
         "trajectory": repr(trajectory)[:500],
         "dt": setup.dt,
         "duration": setup.nsteps * setup.dt,
         "steps": setup.nsteps,
         "substeps": setup.substeps,
-        "integrator": "rk4",
+        "integrator": plant.get("integrator", type(setup.plant).__name__),
         "torque_limits": None if setup.limits is None else setup.limits.tolist(),
         "q0": setup.q0.tolist(),
         "v0": setup.v0.tolist(),
@@ -276,6 +291,14 @@ def run_metadata(
     }
     meta.update(user)
     return meta
+
+
+def _describe(thing: Any) -> dict[str, Any]:
+    """``thing.describe()`` when it has it (plants, sensors), else its class name."""
+    describe = getattr(thing, "describe", None)
+    if callable(describe):
+        return dict(describe())
+    return {"class": type(thing).__name__}
 
 
 __all__ = [

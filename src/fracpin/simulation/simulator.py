@@ -1,10 +1,12 @@
-r"""Closed-loop simulation: a sampled controller driving a Pinocchio plant.
+r"""Closed-loop simulation: a sampled controller driving a plant through a sensor.
 
 :func:`simulate` samples the controller every ``dt`` (torque held constant
-between samples, zero-order hold, as on real hardware) and integrates the
-plant's forward dynamics (articulated-body algorithm) with classical
-Runge–Kutta 4 substeps on the joint manifold. It records one row per control
-step in a :class:`~fracpin.simulation.result.SimulationResult`.
+between samples, zero-order hold, as on real hardware) and advances the plant
+(:mod:`fracpin.plants`: Pinocchio's articulated-body algorithm under RK4 on the
+joint manifold, MuJoCo, or a user's own simulator) over each period, the
+controller seeing the state through an optional sensor (:mod:`fracpin.sensors`).
+It records one row per control step in a
+:class:`~fracpin.simulation.result.SimulationResult`.
 
 A run whose state becomes non-finite or runs away stops at the step where it
 happens with :class:`~fracpin.errors.SimulationDiverged`, which says when,
@@ -30,9 +32,16 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import DimensionError, FracpinError, FracpinWarning
-from ..types import Controller, FloatArray, RobotLike, Trajectory
+from ..types import (
+    Controller,
+    FloatArray,
+    PlantLike,
+    RobotLike,
+    SensorLike,
+    TorqueFeedback,
+    Trajectory,
+)
 from .divergence import raise_bad_torque, raise_diverged
-from .plant import make_rk4_step
 from .progress import ProgressArg, ProgressBar
 from .recorder import Recorder
 from .result import SimulationResult
@@ -51,22 +60,27 @@ def simulate(
     trajectory: Trajectory,
     duration: float,
     dt: float,
-    plant: RobotLike | None = None,
+    plant: PlantLike | RobotLike | None = None,
     q0: ArrayLike | None = None,
     v0: ArrayLike | None = None,
     substeps: int = 1,
     progress: ProgressArg = None,
-    torque_limits: ArrayLike | None = None,
+    torque_limits: bool | ArrayLike | None = None,
     theta_true: ArrayLike | None = None,
     metadata: Mapping[str, Any] | None = None,
     max_speed: float = 1e4,
+    sensor: SensorLike | None = None,
 ) -> SimulationResult:
-    r"""Run ``controller`` in closed loop with the forward dynamics of ``plant``.
+    r"""Run ``controller`` in closed loop with ``plant``.
 
     At each control time :math:`t_k = k\,dt` (``k = 0 .. N``, ``N = duration/dt``)
-    the controller gets the measured state and the desired one and returns a
-    torque, held until :math:`t_{k+1}`; the plant is integrated over the
-    interval with ``substeps`` RK4 steps, each 4 forward-dynamics calls.
+    the sensor turns the plant's state into a measurement, the controller gets it
+    and the desired state and returns a torque, and the plant holds that torque
+    until :math:`t_{k+1}` (:meth:`~fracpin.types.PlantLike.step`); the torque
+    the plant applied (after saturation) goes back to the controller through
+    ``notify_applied_torque`` (:class:`~fracpin.types.TorqueFeedback`). A robot
+    given as ``plant`` is integrated with ``substeps`` RK4 steps a period
+    (:class:`~fracpin.simulation.plant.RK4Plant`).
 
     Args:
         robot: The controller's model (for the metadata, and the default plant).
@@ -76,23 +90,32 @@ def simulate(
         trajectory: Callable ``t -> (q_d, v_d, a_d)`` [rad, rad/s, rad/s²].
         duration: Simulated time [s]; rounded to a whole number of ``dt``.
         dt: Control period [s].
-        plant: Robot whose dynamics are simulated (true parameters); default
-            ``robot``. Same kinematics as ``robot``.
+        plant: What is simulated: a plant (:mod:`fracpin.plants`, or any
+            :class:`~fracpin.types.PlantLike`), or a robot whose forward
+            dynamics are integrated (true parameters); default ``robot``. Same
+            kinematics as ``robot``.
         q0: Initial configuration (nq,); default ``q_d(0)``.
         v0: Initial velocity (nv,); default ``v_d(0)``.
-        substeps: RK4 steps per control period (>= 1).
+        substeps: RK4 steps per control period (>= 1) for a robot given as
+            ``plant``; a plant object steps by its own timestep.
         progress: Progress bar on stderr: ``None`` shows it when stderr is a
             terminal, ``True``/``False`` force it, a callable receives the
             fraction done (0 to 1).
-        torque_limits: Saturation [N·m], scalar or (nv,) (``inf`` = none);
-            the saturated torque is the one applied and recorded in ``tau``
-            (the command goes to ``extras["tau_command"]``), and is passed to
-            ``controller.notify_applied_torque(tau)`` when it has that method.
+        torque_limits: Saturation [N·m], scalar or (nv,) (``inf`` = none), or
+            ``True`` for the robot's URDF effort limits; a plant may saturate too
+            (``PinocchioPlant(..., torque_limits=True)``). The torque applied is
+            the one recorded in ``tau`` (the command goes to
+            ``extras["tau_command"]``) and given to ``notify_applied_torque``.
         theta_true: True parameters in the controller's parametrization, kept
             in the result (plots, parameter errors); default
             ``controller.theta_true`` when it has one.
         metadata: Extra JSON-able entries for the result (seeds, notes...).
         max_speed: A velocity norm above this [rad/s] counts as divergence.
+        sensor: What the controller measures (:class:`fracpin.sensors.Sensor`:
+            noise, quantization, delay, differentiated velocity; or any
+            :class:`~fracpin.types.SensorLike`); ``None``: the true state. The
+            result keeps the true state in ``q``, ``v`` and the measured one in
+            ``extras["q_measured"]``, ``extras["v_measured"]``.
 
     Returns:
         One row per control step (N + 1 rows, ``t = 0 .. N dt``).
@@ -107,7 +130,7 @@ def simulate(
     """
     setup = SimulationSetup(
         robot, controller, trajectory, duration, dt, plant, q0, v0, substeps, torque_limits,
-        theta_true, max_speed,
+        theta_true, max_speed, sensor,
     )  # fmt: skip
     return _run(setup, controller, trajectory, progress, dict(metadata or {}))
 
@@ -125,18 +148,22 @@ def _run(
     rec = Recorder(setup, controller)
     meta = run_metadata(setup, controller, trajectory, user_meta)
     bar = ProgressBar(setup.nsteps, progress)
-    dt, n_sub, nsteps = setup.dt, setup.substeps, setup.nsteps
-    rk4 = make_rk4_step(setup.forward, setup.integrate, setup.nv, dt / n_sub)
-    limits = setup.limits
+    dt, nsteps = setup.dt, setup.nsteps
+    plant, sensor = setup.plant, setup.sensor
+    plant.reset(setup.q0, setup.v0)
+    if sensor is not None:
+        sensor.reset(setup.robot, setup.q0, setup.v0, dt)
+    limits, last_limits = setup.limits, setup.plant_limits
     speed2 = setup.max_speed**2
     has_theta, has_diag = rec.has_theta, hasattr(controller, "diagnostics")
-    notify = getattr(controller, "notify_applied_torque", None)
+    notify = controller.notify_applied_torque if isinstance(controller, TorqueFeedback) else None
     q, v = setup.q0.copy(), setup.v0.copy()
     q_d: Any = setup.q_d0
     v_d: Any = setup.v_d0
     a_d: Any = setup.a_d0
     t_rec, q_rec, v_rec, qd_rec, vd_rec = rec.t, rec.q, rec.v, rec.q_d, rec.v_d
     tau_rec, theta_rec, tau_cmd = rec.tau, rec.theta, rec.tau_cmd
+    qm_rec, vm_rec = rec.q_measured, rec.v_measured
     # fracpin's analytic trajectories evaluate many times at once: do it in chunks
     chunk = (
         trajectory_chunk(trajectory, t_rec[:TRAJECTORY_CHUNK], setup)
@@ -159,7 +186,13 @@ def _run(
                         chunk_start, i = k, 0
                         chunk = trajectory_chunk(trajectory, t_rec[k : k + TRAJECTORY_CHUNK], setup)
                     q_d, v_d, a_d = chunk[0][i], chunk[1][i], chunk[2][i]
-            tau = np.asarray(controller.update(t, q, v, q_d, v_d, a_d), dtype=float)
+            if sensor is None:
+                q_m, v_m = q, v
+            else:
+                q_m, v_m = sensor.measure(q, v)
+                qm_rec[k] = q_m  # type: ignore[index]
+                vm_rec[k] = v_m  # type: ignore[index]
+            tau = np.asarray(controller.update(t, q_m, v_m, q_d, v_d, a_d), dtype=float)
             if k == 0:
                 tau = _check_first_torque(tau, setup.nv)
                 if has_diag:
@@ -167,11 +200,16 @@ def _run(
                     pairs = [(key, rec.diag[key]) for key in rec.diag_keys]
             if not tau @ tau < math.inf:
                 raise_bad_torque(setup, controller, trajectory, rec, rows, t, tau, meta)
+            if tau_cmd is not None:
+                tau_cmd[k] = tau
             if limits is not None:
-                tau_cmd[k] = tau  # type: ignore[index]
                 tau = np.clip(tau, -limits, limits)
-                if notify is not None:
-                    notify(tau)
+            if k < nsteps:
+                tau = np.asarray(plant.step(tau, dt), dtype=float)
+            elif last_limits is not None:  # no period follows the last sample
+                tau = np.clip(tau, -last_limits, last_limits)
+            if notify is not None:
+                notify(tau)
             q_rec[k] = q
             v_rec[k] = v
             qd_rec[k] = q_d
@@ -188,8 +226,7 @@ def _run(
             rows = k + 1
             if k == nsteps:
                 break
-            for _ in range(n_sub):
-                q, v = rk4(q, v, tau)
+            q, v = plant.q, plant.v
             vv = v @ v
             if not (vv < speed2 and q @ q < math.inf):
                 raise_diverged(setup, controller, rec, rows, (k + 1) * dt, q, v, meta)

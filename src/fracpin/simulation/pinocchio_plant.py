@@ -1,0 +1,125 @@
+r"""The Pinocchio plant: the robot's rigid-body dynamics, friction, rotor inertia, saturation.
+
+:class:`PinocchioPlant` integrates
+
+.. math::
+
+    (M(q) + I_a)\,\ddot q + C(q, \dot q)\,\dot q + g(q)
+        = \operatorname{sat}(\tau) - F_v \dot q - F_c \operatorname{sgn}_\varepsilon(\dot q)
+
+with the articulated-body algorithm (``pinocchio.aba``, armature included)
+and classical Runge–Kutta 4 steps on the joint manifold, the torque held
+constant over each call to :meth:`PinocchioPlant.step` (zero-order hold).
+:math:`\operatorname{sgn}_\varepsilon(v) = \tanh(v/\varepsilon)` with
+``coulomb_smoothing`` :math:`\varepsilon` [rad/s] (``0``: the exact sign).
+:math:`\operatorname{sat}` clips each joint at its limit (``torque_limits``).
+
+Example:
+    >>> plant = PinocchioPlant(robot, viscous=1.0, coulomb=0.5, armature=0.05,
+    ...                        torque_limits=True, timestep=2e-4)
+    >>> plant.reset(q0, v0)
+    >>> applied = plant.step(tau, 1e-3)   # hold tau for 1 ms; returns the saturated torque
+    >>> plant.q, plant.v
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike
+
+from ..robots.robot import Robot, require_robot
+from ..types import FloatArray
+from ..validation import positive_scalar
+from .plant import RK4Plant, joint_values, torque_limit_vector
+
+
+class PinocchioPlant(RK4Plant):
+    r"""The robot's rigid-body dynamics (Pinocchio), with joint friction, armature and saturation.
+
+    Args:
+        robot: The true robot (its inertial parameters are the plant's).
+        viscous: Viscous friction :math:`F_v` [N·m·s/rad], a scalar or one a joint.
+        coulomb: Coulomb friction :math:`F_c` [N·m], a scalar or one a joint.
+        coulomb_smoothing: :math:`\varepsilon` [rad/s] of
+            :math:`\operatorname{sgn}_\varepsilon(v) = \tanh(v/\varepsilon)`; ``0``
+            for the exact sign (discontinuous at rest).
+        armature: Rotor inertia :math:`I_a` [kg·m²], a scalar or one a joint;
+            default the robot's own (``robot.armature``).
+        torque_limits: ``True`` saturates at the URDF effort limits
+            (``robot.effort_limits``); or the limits [N·m], a scalar or one a joint.
+        timestep: RK4 step [s]; ``None`` takes one step a control period.
+
+    Raises:
+        ParameterError: Not a Robot; negative friction or armature; bad limits or timestep.
+        DimensionError: A vector of another size than ``robot.nv``.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        *,
+        viscous: ArrayLike = 0.0,
+        coulomb: ArrayLike = 0.0,
+        coulomb_smoothing: float = 0.0,
+        armature: ArrayLike | None = None,
+        torque_limits: bool | ArrayLike = False,
+        timestep: float | None = None,
+    ) -> None:
+        require_robot(robot, "PinocchioPlant")
+        nv = int(robot.nv)
+        self.viscous = joint_values(viscous, nv, "viscous")
+        self.coulomb = joint_values(coulomb, nv, "coulomb")
+        self.coulomb_smoothing = positive_scalar(
+            coulomb_smoothing, "coulomb_smoothing", allow_zero=True
+        )
+        self.armature = joint_values(armature, nv, "armature", default=robot.armature)
+        model = robot.model.copy()
+        model.armature = self.armature.copy()
+        data = model.createData()
+        frictionless = not (np.any(self.viscous) or np.any(self.coulomb))
+
+        def forward(q: FloatArray, v: FloatArray, tau: FloatArray) -> FloatArray:
+            if frictionless:
+                return pin.aba(model, data, q, v, tau)
+            return pin.aba(model, data, q, v, tau - self.friction_torque(v))
+
+        def integrate(q: FloatArray, dq: FloatArray) -> FloatArray:
+            return pin.integrate(model, q, dq)
+
+        super().__init__(
+            robot, timestep=timestep, forward=forward,
+            integrate=None if robot.nq == robot.nv else integrate,
+        )  # fmt: skip
+        self.torque_limits = torque_limit_vector(torque_limits, robot.effort_limits)
+        self.reset(robot.neutral(), np.zeros(nv))
+
+    def __repr__(self) -> str:
+        return (
+            f"PinocchioPlant({self.name!r}, viscous={self.viscous.tolist()},"
+            f" coulomb={self.coulomb.tolist()}, armature={self.armature.tolist()},"
+            f" torque_limits={None if self.torque_limits is None else self.torque_limits.tolist()})"
+        )
+
+    def friction_torque(self, v: ArrayLike) -> FloatArray:
+        r"""Joint friction :math:`F_v v + F_c \operatorname{sgn}_\varepsilon(v)` [N·m] at ``v``."""
+        v_ = np.asarray(v, dtype=float)
+        eps = self.coulomb_smoothing
+        sign = np.tanh(v_ / eps) if eps > 0.0 else np.sign(v_)
+        return np.asarray(self.viscous * v_ + self.coulomb * sign, dtype=float)
+
+    def describe(self) -> dict[str, Any]:
+        """The plant's settings, JSON-able (recorded in a run's metadata)."""
+        return {
+            **super().describe(),
+            "kind": "pinocchio",
+            "viscous": self.viscous.tolist(),
+            "coulomb": self.coulomb.tolist(),
+            "coulomb_smoothing": self.coulomb_smoothing,
+            "armature": self.armature.tolist(),
+        }
+
+
+__all__ = ["PinocchioPlant"]
