@@ -391,3 +391,31 @@ def test_bad_friction_keywords_are_named(change: dict, name: str) -> None:
     with pytest.raises(ParameterError) as info:
         CompositeAdaptiveController(robot, 5.0, 10.0, 1.0, 50.0, dt=1e-3, **change)
     assert info.value.name == name or name in str(info.value)
+
+
+@pytest.mark.parametrize("delay", [1, 3])
+def test_known_delay_keeps_the_identification_identity(delay: int) -> None:
+    """States k samples late: with delay=k, W theta* - y stays at the hold error; without, not."""
+    robot = fp.load_robot("planar_2link")
+    residual = {}
+    for known in (0, delay):
+        ctrl = _paper_controller(robot, theta0=paper.THETA_STAR, Gamma=1e-12 * np.eye(4),
+                                 delay=known)  # fmt: skip
+        assert ctrl.delay == known
+        result = fp.simulate(
+            robot, ctrl, paper_trajectory(), 0.3, DT, sensor=fp.sensors.Sensor(delay=delay),
+            progress=False,
+        )  # fmt: skip
+        y_scale = np.abs(result.tau).max()
+        residual[known] = np.abs(result.e_i[result.t > 0.05]).max() / y_scale
+    assert residual[delay] < 1e-6
+    assert residual[0] > 1e3 * residual[delay]
+
+
+def test_notify_before_update_and_bad_delay_are_named() -> None:
+    """notify_applied_torque before any update, and a negative delay, raise ParameterError."""
+    robot = fp.load_robot("planar_2link")
+    with pytest.raises(fp.ParameterError, match="first update"):
+        _paper_controller(robot).notify_applied_torque([1.0, 2.0])
+    with pytest.raises(fp.ParameterError, match="delay"):
+        _paper_controller(robot, delay=-1)

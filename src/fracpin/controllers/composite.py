@@ -69,10 +69,11 @@ from ..errors import ParameterError
 from ..regressors.filtered import FilteredRegressor
 from ..robots.robot import Robot
 from ..types import FloatArray
-from ..validation import as_gain, as_orders, as_vector, check_order, finite_scalar, positive_scalar
+from ..validation import as_gain, as_orders, check_order, finite_scalar, positive_scalar
 from .adaptive_base import AdaptiveControllerBase
 from .gain import AdaptationGain
 from .order_selection import OrderSelector
+from .torque_history import TorqueHistory
 
 
 class CompositeAdaptiveController(AdaptiveControllerBase):
@@ -108,6 +109,11 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
         friction: Friction parameters to identify: ``None``, ``"viscous"``,
             ``"coulomb"``, ``"viscous+coulomb"`` (``"+offset"``: a constant per joint).
         armature: ``"known"`` or ``"identify"`` (rotor inertias as parameters).
+        delay: Delay [samples] of the measured state given to :meth:`update`,
+            known to the model (e.g. ``fp.sensors.Sensor(delay=...)``): the
+            filters pair each state with the torque applied over the period that
+            ended at its sample (:class:`~fracpin.controllers.torque_history.TorqueHistory`).
+            The tracking law is not compensated.
 
     Example:
         >>> ctrl = CompositeAdaptiveController(
@@ -143,6 +149,7 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
         integration: str = "midpoint",
         friction: str | None = None,
         armature: str = "known",
+        delay: int = 0,
     ) -> None:
         super().__init__(
             robot,
@@ -200,7 +207,9 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
             pe_forgetting=pe_forgetting,
             criterion=order_criterion,
         )
-        self._tau_applied = np.zeros(self.nv)
+        self.history = TorqueHistory(self.nv, delay)
+        self.delay = self.history.delay
+        self._no_torque = np.zeros(self.nv)
 
     def __repr__(self) -> str:
         return (
@@ -224,18 +233,24 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
         self.adaptation.reset()
         self.filtered.reset()
         self.selector.reset()
-        self._tau_applied = np.zeros(self.nv)
+        self.history.reset()
 
     def notify_applied_torque(self, tau: ArrayLike) -> None:
-        """Tell the controller that the torque held until the next sample differs from its command.
+        """Record the torque actually held from the last update to the next sample.
 
-        Call it after :meth:`update` when the command was saturated or
-        altered: the identification filters must see the torque the plant got.
+        Part of the controller protocol (:class:`~fracpin.types.TorqueFeedback`):
+        :func:`~fracpin.simulate` calls it after every update with the torque
+        the plant applied (after saturation); a loop on hardware calls it with
+        what the drives report. Without it, the filters take the command.
 
         Args:
-            tau: Torque actually applied over the coming period, shape (nv,) [N m].
+            tau: Torque applied over the coming period, shape (nv,) [N m].
+
+        Raises:
+            DimensionError: ``tau`` is not of shape (nv,).
+            ParameterError: Called before the first :meth:`update`.
         """
-        self._tau_applied = as_vector(tau, self.nv, "tau").copy()
+        self.history.replace_last(tau)
 
     def update(
         self,
@@ -254,7 +269,11 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
             t = finite_scalar(t, "t")
         ref = self.surface(q, v, q_d, v_d, a_d)
         Y = self.sl_regressor(ref)
-        W_all, y_all = self.filtered.update_trusted(ref.q, ref.v, self._tau_applied)
+        tau_prev = self.history.paired()
+        if tau_prev is None:  # no torque yet for this (delayed) sample: restart the filters
+            self.filtered.reset()
+            tau_prev = self._no_torque
+        W_all, y_all = self.filtered.update_trusted(ref.q, ref.v, tau_prev)
         residual = None
         if len(self.alphas) > 1 and self.selector.criterion == "noise":
             residual = np.einsum("jnd,d->jn", W_all, self._theta) - y_all  # a priori
@@ -264,7 +283,7 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
         theta = self.adaptation.step(self._theta, Y.T @ ref.s, W, y)
         self._theta = theta
         tau = self.torque(Y, ref)
-        self._tau_applied = tau
+        self.history.push(tau)
         self.record(
             ref,
             self.adaptation.P_inv,
