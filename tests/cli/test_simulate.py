@@ -85,6 +85,13 @@ def test_simulate_identifies_friction_and_armature(tmp_path, capsys):
         (["--robot", "ur5", "--alpha", "1.5"], "alpha"),
         (["--robot", "ur5", "--duration", "-1"], "duration"),
         (["--robot", "ur5", "--alphas", "1,x"], "alphas"),
+        (["--robot", "ur5", "--plant-friction", "1.0"], "plant-friction"),
+        (["--robot", "ur5", "--noise", "1e-4,x"], "noise"),
+        (["--robot", "ur5", "--plant-armature", "0.1,0.2"], "plant_armature"),
+        (["--robot", "ur5", "--delay", "-1"], "delay"),
+        (["--robot", "ur5", "--velocity", "differentiated", "--noise", "0,1e-3"], "noise_v"),
+
+
         (["--robot", "ur5", "--friction", "dry"], "friction"),
     ],
 )
@@ -117,3 +124,35 @@ def test_simulate_reports_missing_urdf_limits(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "warning:" in err
     assert "velocity: joint_1" in err
+
+
+@pytest.mark.slow
+def test_simulate_real_arm_options_are_recorded(tmp_path, capsys):
+    """--plant mujoco, friction, armature, noise, delay, torque limits: run and in the metadata."""
+    pytest.importorskip("mujoco")
+    out = tmp_path / "run"
+    code = cli.main(
+        ["simulate", "--robot", "planar_2link_vertical", "--duration", "0.5", "--trajectory",
+         "cosine", "--plant", "mujoco", "--plant-friction", "0.2,0.1", "--plant-armature",
+         "0.01,0.02", "--noise", "1e-5,1e-4", "--delay", "1", "--torque-limits", "--out",
+         str(out), "--no-figures", "--quiet"]
+    )  # fmt: skip
+    assert code == 0
+    result = fp.SimulationResult.load(out / "result.npz")
+    conditions = result.metadata["conditions"]
+    assert conditions["plant"] == "mujoco"
+    assert conditions["plant_friction"] == [0.2, 0.1]
+    assert conditions["plant_armature"] == [0.01, 0.02]
+    assert conditions["noise"] == [1e-5, 1e-4]
+    assert conditions["delay"] == 1
+    assert conditions["torque_limits"] is True
+    settings = result.metadata["plant_settings"]
+    assert settings["kind"] == "mujoco"
+    assert settings["damping"] == [0.2, 0.2]
+    assert settings["frictionloss"] == [0.1, 0.1]
+    assert settings["timestep"] == pytest.approx(2e-4)
+    assert result.metadata["sensor"]["delay"] == 1
+    assert result.metadata["controller"]["delay"] == 1
+    assert "q_measured" in result.extras
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["conditions"] == conditions

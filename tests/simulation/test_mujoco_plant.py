@@ -77,8 +77,9 @@ def test_damping_and_frictionloss_are_viscous_and_coulomb():
         np.testing.assert_allclose(v, expected, rtol=1e-10)
 
 
-def test_torque_limits_and_blow_up():
+def test_torque_limits_and_blow_up(tmp_path, monkeypatch):
     """Saturation at the URDF effort; a blown-up state reads as NaN (MuJoCo would reset it)."""
+    monkeypatch.chdir(tmp_path)  # MuJoCo logs its warning to MUJOCO_LOG.TXT in the cwd
     plant = MujocoPlant(fp.Robot.from_urdf(rotor_urdf(INERTIA, effort=7.0)), torque_limits=True)
     plant.reset([0.0], [0.0])
     np.testing.assert_array_equal(plant.step([100.0], 1e-3), [7.0])

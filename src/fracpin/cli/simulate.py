@@ -31,6 +31,7 @@ from ..regressors.joint_terms import ARMATURE_MODES, parse_friction
 from ..robots.catalog import load_robot
 from ..robots.robot import Robot
 from ..simulation.simulator import simulate
+from ..studies.conditions import Conditions
 from ..studies.experiment import prepare, summarize
 from ..validation import positive_scalar
 from ..viz import figures as plots
@@ -38,6 +39,7 @@ from ..viz import figures as plots
 __all__ = [
     "EXAMPLES",
     "add_parser",
+    "conditions_from",
     "resolve_robot",
     "run",
     "write_figures",
@@ -48,6 +50,8 @@ EXAMPLES = """examples:
   fracpin simulate --robot panda --alphas 1,0.8,0.5 --gain least_squares --out runs/panda
   fracpin simulate --robot my_arm.urdf --trajectory cosine --duration 5 --dt 5e-4
   fracpin simulate --robot planar_2link --alpha 0.7 --model-error 0.3 --seed 3 --quiet
+  fracpin simulate --robot ur5 --plant mujoco --plant-friction 1.0,0.5 --plant-armature 0.05 \
+      --noise 1e-4,1e-3 --delay 1 --torque-limits --out runs/ur5_real
   fracpin simulate --robot ur5 --friction viscous+coulomb --armature identify
 """
 
@@ -116,6 +120,38 @@ def _parse_alphas(args: argparse.Namespace) -> list[float]:
     return [args.alpha if args.alpha is not None else 1.0]
 
 
+def _numbers(text: str, name: str, count: int | None = None) -> tuple[float, ...]:
+    """Comma-separated numbers of an option (``count`` of them when given)."""
+    try:
+        values = tuple(float(x) for x in text.split(",") if x.strip())
+    except ValueError as exc:
+        raise ParameterError(
+            f"--{name} must be comma-separated numbers, got {text!r}", name=name, value=text
+        ) from exc
+    if not values or (count is not None and len(values) != count):
+        raise ParameterError(
+            f"--{name} needs {count or 'one or more'} comma-separated numbers, got {text!r}",
+            name=name, value=text, expected=f"{count} numbers" if count else "numbers",
+        )  # fmt: skip
+    return values
+
+
+def conditions_from(args: argparse.Namespace) -> Conditions:
+    """The run's plant and sensor conditions from the command-line options."""
+    armature = _numbers(args.plant_armature, "plant-armature")
+    return Conditions(
+        plant=args.plant,
+        plant_friction=_numbers(args.plant_friction, "plant-friction", 2),  # type: ignore[arg-type]
+        plant_armature=armature[0] if len(armature) == 1 else armature,
+        plant_timestep=args.plant_timestep,
+        noise=_numbers(args.noise, "noise", 2),  # type: ignore[arg-type]
+        delay=args.delay,
+        quantization=args.quantization,
+        velocity=args.velocity,
+        torque_limits=args.torque_limits,
+    )
+
+
 def add_parser(subparsers: Any, parent: argparse.ArgumentParser) -> None:
     """Register ``fracpin simulate``."""
     p = subparsers.add_parser(
@@ -153,6 +189,44 @@ def add_parser(subparsers: Any, parent: argparse.ArgumentParser) -> None:
         default=0.5,
         help="initial model: inertias scaled by factors in [1-e, 1+e] (default 0.5)",
     )
+    g = p.add_argument_group(
+        "plant and sensor",
+        "the simulated arm (its friction and rotor inertia are unknown to the model) and what"
+        " the controller measures",
+    )
+    g.add_argument(
+        "--plant", choices=["pinocchio", "mujoco"], default="pinocchio",
+        help="simulator: Pinocchio's ABA under RK4 (default) or MuJoCo (extra fracpin[mujoco])",
+    )  # fmt: skip
+    g.add_argument(
+        "--plant-friction", metavar="VISCOUS,COULOMB", default="0,0",
+        help="joint friction of the plant [N m s/rad, N m] (MuJoCo: damping, frictionloss)",
+    )  # fmt: skip
+    g.add_argument(
+        "--plant-armature", metavar="A", default="0",
+        help="rotor inertia of the plant [kg m^2]: one value, or one a joint (comma-separated)",
+    )  # fmt: skip
+    g.add_argument(
+        "--plant-timestep", type=float, metavar="H",
+        help="plant integration step [s] (default: dt divided into steps of at most 2e-4)",
+    )  # fmt: skip
+    g.add_argument(
+        "--torque-limits", action="store_true",
+        help="saturate the torque at the URDF effort limits (the controller is told)",
+    )  # fmt: skip
+    g.add_argument(
+        "--noise", metavar="Q,V", default="0,0",
+        help="standard deviations of the position [rad] and velocity [rad/s] noise",
+    )  # fmt: skip
+    g.add_argument(
+        "--delay", type=int, default=0, metavar="K",
+        help="measurement delay [control samples], known to the controller's filters",
+    )  # fmt: skip
+    g.add_argument("--quantization", type=float, metavar="RES", help="encoder resolution [rad]")
+    g.add_argument(
+        "--velocity", choices=["measured", "differentiated"], default="measured",
+        help="velocity from a sensor (default) or by differencing the measured positions",
+    )  # fmt: skip
     p.add_argument(
         "--friction",
         default="none",
@@ -172,9 +246,11 @@ def add_parser(subparsers: Any, parent: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the simulation; returns the exit code."""
     duration = positive_scalar(args.duration, "duration")
+    conditions = conditions_from(args)
     friction = None if args.friction.strip().lower() == "none" else args.friction
     parse_friction(friction)  # a bad --friction fails before the excitation is optimised
     plant = resolve_robot(args.robot)
+    conditions.armature(plant)  # one value a joint: checked before the excitation
     out = pathlib.Path(args.out)
     say = (lambda *a: None) if args.quiet else print
     say(f"robot {plant.name}: {plant.nv} joints; preparing the excitation and the controller...")
@@ -189,6 +265,7 @@ def run(args: argparse.Namespace) -> int:
             dt=args.dt,
             seed=args.seed,
             model_error=args.model_error,
+            delay=conditions.delay,
             friction=friction,
             armature=args.armature,
         )
@@ -210,13 +287,15 @@ def run(args: argparse.Namespace) -> int:
         setup.trajectory,
         duration=duration,
         dt=args.dt,
-        plant=setup.plant,
+        plant=conditions.make_plant(setup.plant, args.dt),
         q0=setup.q0,
         progress=False if args.quiet else None,
         theta_true=setup.theta_true,
-        metadata={"command": "fracpin simulate", **setup.info},
+        metadata={"command": "fracpin simulate", **setup.info, "conditions": conditions.describe()},
+        sensor=conditions.make_sensor(seed=args.seed),
     )
     summary = summarize(setup, result, settle=min(2.0, 0.5 * duration))
+    summary["conditions"] = conditions.describe()
     summary["wall_time"] = time.perf_counter() - start
     try:
         out.mkdir(parents=True, exist_ok=True)

@@ -103,6 +103,7 @@ def prepare(
     armature: str = "known",
     true_friction: Mapping[str, ArrayLike] | None = None,
     term_prior: float = 1.0,
+    delay: int = 0,
 ) -> Experiment:
     r"""Build a run: wrong model, excitation, gains and controller.
 
@@ -138,6 +139,8 @@ def prepare(
             ``theta_true`` and the scores only.
         term_prior: Prior spread of the friction and armature parameters
             (their initial estimate is zero): :math:`P(0) = ` ``term_prior**2``.
+        delay: Measurement delay [samples] known to the controller (its
+            filters pair each delayed state with the torque that produced it).
 
     Returns:
         The setup (the controller is ready; call :func:`fracpin.simulate`).
@@ -197,6 +200,7 @@ def prepare(
         theta_true=theta_true,
         friction=friction,
         armature=armature,
+        delay=delay,
         **kwargs,
     )
     info.update(
@@ -212,6 +216,7 @@ def prepare(
         friction=controller.friction,
         armature=armature,
         term_prior=term_prior,
+        delay=delay,
     )
     friction_truth = {k: np.asarray(v, dtype=float) for k, v in (true_friction or {}).items()}
     return Experiment(plant, model, controller, traj, theta_true, theta0, q0, info, friction_truth)

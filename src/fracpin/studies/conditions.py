@@ -1,0 +1,154 @@
+r"""The real-arm conditions of a run: plant, its friction and rotor inertia, sensor, torque limits.
+
+:class:`Conditions` gathers what ``fracpin simulate`` sets with its plant and
+sensor options, under the same names (also the keys of experiment files):
+``plant`` (``"pinocchio"`` or ``"mujoco"``), ``plant_friction`` (viscous
+[N·m·s/rad], Coulomb [N·m]), ``plant_armature`` [kg·m²], ``plant_timestep``
+[s], ``noise`` (position [rad], velocity [rad/s] standard deviations),
+``delay`` [samples], ``quantization`` [rad], ``velocity`` (``"measured"`` or
+``"differentiated"``) and ``torque_limits`` (saturate at the URDF effort
+limits). It builds the plant (:meth:`Conditions.make_plant`) and the sensor
+(:meth:`Conditions.make_sensor`) of a run; the plant's friction and armature
+are unknown to the model unless the controller identifies them.
+
+On the Pinocchio plant the Coulomb friction is :math:`F_c \tanh(v/\varepsilon)`
+(``coulomb_smoothing``); on MuJoCo it is ``frictionloss`` (dry friction with
+stiction) and the viscous friction is MuJoCo's joint ``damping``.
+
+Example:
+    >>> conditions = Conditions(plant="mujoco", plant_friction=(1.0, 0.5), delay=1)
+    >>> plant = conditions.make_plant(robot, dt=1e-3)
+    >>> sensor = conditions.make_sensor(seed=0)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..errors import DimensionError
+from ..robots.robot import Robot
+from ..simulation.mujoco_plant import MujocoPlant
+from ..simulation.pinocchio_plant import PinocchioPlant
+from ..simulation.plant import joint_values
+from ..simulation.sensors import Sensor
+from ..types import PlantLike
+from ..validation import as_float, check_choice, check_count, positive_scalar
+
+#: Longest plant step [s] by default (the control period is divided into equal steps).
+PLANT_TIMESTEP = 2e-4
+#: Default :math:`\varepsilon` [rad/s] of the Pinocchio plant's Coulomb friction ``tanh(v/eps)``.
+COULOMB_SMOOTHING = 1e-2
+
+
+@dataclass(frozen=True)
+class Conditions:
+    """What the arm is like in a run (see the module docstring for each name and unit).
+
+    Raises:
+        ParameterError: An unknown plant or velocity mode, a negative value.
+        DimensionError: ``plant_friction`` or ``noise`` not a pair.
+    """
+
+    plant: str = "pinocchio"
+    plant_friction: tuple[float, float] = (0.0, 0.0)
+    plant_armature: float | tuple[float, ...] = 0.0
+    plant_timestep: float | None = None
+    noise: tuple[float, float] = (0.0, 0.0)
+    delay: int = 0
+    quantization: float | None = None
+    velocity: str = "measured"
+    torque_limits: bool = False
+    coulomb_smoothing: float = field(default=COULOMB_SMOOTHING)
+
+    def __post_init__(self) -> None:
+        check_choice(self.plant, ("pinocchio", "mujoco"), "plant")
+        check_choice(self.velocity, ("measured", "differentiated"), "velocity")
+        for name in ("plant_friction", "noise"):
+            pair = as_float(getattr(self, name), name)
+            if pair.shape != (2,) or not np.all(np.isfinite(pair)) or np.any(pair < 0.0):
+                raise DimensionError(
+                    f"{name} must be two finite numbers >= 0, got {getattr(self, name)!r}",
+                    name=name, expected=(2,), got=pair.shape,
+                )  # fmt: skip
+            object.__setattr__(self, name, (float(pair[0]), float(pair[1])))
+        armature = as_float(self.plant_armature, "plant_armature")
+        value = float(armature) if armature.ndim == 0 else tuple(float(a) for a in armature)
+        object.__setattr__(self, "plant_armature", value)
+        object.__setattr__(self, "delay", check_count(self.delay, "delay"))
+        if self.plant_timestep is not None:
+            positive_scalar(self.plant_timestep, "plant_timestep")
+        if self.quantization is not None:
+            positive_scalar(self.quantization, "quantization")
+        positive_scalar(self.coulomb_smoothing, "coulomb_smoothing", allow_zero=True)
+        Sensor(**self._sensor_options(0))  # the sensor's own checks, now
+
+    @property
+    def viscous(self) -> float:
+        """The plant's viscous friction [N·m·s/rad]."""
+        return self.plant_friction[0]
+
+    @property
+    def coulomb(self) -> float:
+        """The plant's Coulomb friction [N·m]."""
+        return self.plant_friction[1]
+
+    def timestep(self, dt: float) -> float:
+        """The plant's step [s] for the control period ``dt`` [s].
+
+        ``plant_timestep``, or else the longest equal division of ``dt`` not above
+        :data:`PLANT_TIMESTEP`.
+        """
+        if self.plant_timestep is not None:
+            return float(self.plant_timestep)
+        dt = positive_scalar(dt, "dt")
+        return dt / max(1, math.ceil(dt / PLANT_TIMESTEP - 1e-9))
+
+    def armature(self, robot: Robot) -> np.ndarray:
+        """The plant's rotor inertia, one a joint [kg·m²] (checked against ``robot.nv``)."""
+        return joint_values(self.plant_armature, robot.nv, "plant_armature")
+
+    def make_plant(self, robot: Robot, dt: float) -> PlantLike:
+        """The plant of a run on ``robot`` (its inertias are the truth) at control period ``dt``.
+
+        Raises:
+            MissingDependencyError: ``plant="mujoco"`` without MuJoCo installed.
+        """
+        armature = self.armature(robot)
+        limits = self.torque_limits
+        if self.plant == "mujoco":
+            return MujocoPlant(
+                robot, timestep=self.timestep(dt), damping=self.viscous,
+                frictionloss=self.coulomb, armature=armature, torque_limits=limits,
+            )  # fmt: skip
+        return PinocchioPlant(
+            robot, viscous=self.viscous, coulomb=self.coulomb, armature=armature,
+            coulomb_smoothing=self.coulomb_smoothing, torque_limits=limits,
+            timestep=self.timestep(dt),
+        )  # fmt: skip
+
+    def _sensor_options(self, seed: int) -> dict[str, Any]:
+        return {
+            "noise_q": self.noise[0], "noise_v": self.noise[1], "delay": self.delay,
+            "quantization": self.quantization, "velocity": self.velocity, "seed": seed,
+        }  # fmt: skip
+
+    def make_sensor(self, seed: int = 0) -> Sensor | None:
+        """The run's sensor, seeded; ``None`` when it would pass the true state through."""
+        sensor = Sensor(**self._sensor_options(seed))
+        return None if sensor.is_ideal else sensor
+
+    def describe(self) -> dict[str, Any]:
+        """The conditions under their option names, JSON-able (for a run's metadata)."""
+        out = asdict(self)
+        out["plant_friction"] = list(self.plant_friction)
+        out["noise"] = list(self.noise)
+        if isinstance(self.plant_armature, tuple):
+            out["plant_armature"] = list(self.plant_armature)
+        return out
+
+
+__all__ = ["COULOMB_SMOOTHING", "PLANT_TIMESTEP", "Conditions"]
