@@ -16,6 +16,7 @@ CASES = {
     "paper_case_study.py": ("0.2", "theta4"),
     "custom_urdf.py": ("0.5", "base parameters"),
     "own_control_loop.py": ("0.3", "torque clipped on 0 steps"),
+    "own_simulator.py": ("0.3", "closed-form 2-link"),
     "filter_signal.py": ("1.0", "0.50"),
     "meshcat_view.py": ("0.2", "paper_arm.html"),
     "identify_then_adapt.py": ("4.0", "adaptive run"),
