@@ -103,8 +103,9 @@ class MujocoPlant:
         self.frictionloss = joint_values(frictionloss, self.nv, "frictionloss")
         self.torque_limits = torque_limit_vector(torque_limits, robot.effort_limits)
         self.geometry = bool(geometry)
+        text = mujoco_urdf(robot, self.geometry)
         try:
-            model = mujoco.MjModel.from_xml_string(mujoco_urdf(robot, self.geometry))
+            model = mujoco.MjModel.from_xml_string(text)
         except ValueError as exc:
             raise URDFError(
                 f"MuJoCo cannot compile the URDF of {robot.name!r}: {exc}"
