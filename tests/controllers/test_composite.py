@@ -399,8 +399,11 @@ def test_known_delay_keeps_the_identification_identity(delay: int) -> None:
     robot = fp.load_robot("planar_2link")
     residual = {}
     for known in (0, delay):
-        ctrl = _paper_controller(robot, theta0=paper.THETA_STAR, Gamma=1e-12 * np.eye(4),
-                                 delay=known)  # fmt: skip
+        ctrl = CompositeAdaptiveController(
+            robot, paper.LAMBDA, paper.KD, 1e-12 * np.eye(4), paper.LAM_F, alpha=1.0, dt=DT,
+            parametrization=paper.paper_parametrization(robot), theta0=paper.THETA_STAR,
+            delay=known,
+        )  # fmt: skip
         assert ctrl.delay == known
         result = fp.simulate(
             robot, ctrl, paper_trajectory(), 0.3, DT, sensor=fp.sensors.Sensor(delay=delay),
