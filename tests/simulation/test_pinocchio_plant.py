@@ -38,7 +38,7 @@ def test_viscous_friction_and_armature_decay_exponentially():
 
 def test_exact_coulomb_friction_decelerates_at_a_constant_rate():
     """Coulomb F_c (exact sign) while v > 0: v(t) = v0 - F_c t / (I + I_a), RK4 exact."""
-    plant = PinocchioPlant(_rotor(), coulomb=0.5, armature=0.01)
+    plant = PinocchioPlant(_rotor(), coulomb=0.5, coulomb_smoothing=0.0, armature=0.01)
     v = _spin_down(plant, 3.0, 0.2, 1e-3)
     t = np.arange(v.size) * 1e-3
     np.testing.assert_allclose(v, 3.0 - 0.5 * t / (INERTIA + 0.01), rtol=0.0, atol=1e-12)
@@ -46,7 +46,7 @@ def test_exact_coulomb_friction_decelerates_at_a_constant_rate():
 
 def test_smoothed_coulomb_friction_holds_the_rotor_at_rest():
     """With tanh(v/eps) the spun-down rotor stays within eps of rest."""
-    plant = PinocchioPlant(_rotor(), coulomb=0.5, coulomb_smoothing=1e-2, timestep=2e-4)
+    plant = PinocchioPlant(_rotor(), coulomb=0.5, timestep=2e-4)  # the model's eps = 0.01
     v = _spin_down(plant, 1.0, 0.5, 1e-3)
     assert abs(v[-1]) < 1e-3
     friction = plant.friction_torque([1e-2, -1.0])

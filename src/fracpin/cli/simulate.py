@@ -31,8 +31,8 @@ from ..regressors.joint_terms import ARMATURE_MODES, parse_friction
 from ..robots.catalog import load_robot
 from ..robots.robot import Robot
 from ..simulation.simulator import simulate
-from ..studies.conditions import Conditions
-from ..studies.experiment import prepare, summarize
+from ..studies.conditions import Conditions, prepare_under
+from ..studies.experiment import summarize
 from ..validation import positive_scalar
 from ..viz import figures as plots
 
@@ -257,8 +257,9 @@ def run(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", FracpinWarning)
-        setup = prepare(
+        setup = prepare_under(
             plant,
+            conditions,
             alphas=_parse_alphas(args),
             gain=args.gain,
             trajectory=args.trajectory,
@@ -287,7 +288,7 @@ def run(args: argparse.Namespace) -> int:
         setup.trajectory,
         duration=duration,
         dt=args.dt,
-        plant=conditions.make_plant(setup.plant, args.dt),
+        plant=conditions.make_plant(plant, args.dt),
         q0=setup.q0,
         progress=False if args.quiet else None,
         theta_true=setup.theta_true,

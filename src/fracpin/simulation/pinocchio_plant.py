@@ -11,7 +11,12 @@ with the articulated-body algorithm (``pinocchio.aba``, armature included)
 and classical Runge–Kutta 4 steps on the joint manifold, the torque held
 constant over each call to :meth:`PinocchioPlant.step` (zero-order hold).
 :math:`\operatorname{sgn}_\varepsilon(v) = \tanh(v/\varepsilon)` with
-``coulomb_smoothing`` :math:`\varepsilon` [rad/s] (``0``: the exact sign).
+``coulomb_smoothing`` :math:`\varepsilon` [rad/s] (``0``: the exact sign): by
+default the model's own (:data:`~fracpin.regressors.joint_terms.COULOMB_SMOOTHING`,
+:func:`~fracpin.regressors.joint_terms.friction_torque`), so that a controller
+with the friction columns faces a plant of exactly its kind. Near rest the
+smoothed friction acts as a damper of :math:`F_c/\varepsilon`: keep
+``timestep`` :math:`\cdot F_c / (\varepsilon\,(M_{ii} + I_{a,i}))` below about 2.
 :math:`\operatorname{sat}` clips each joint at its limit (``torque_limits``).
 
 Example:
@@ -30,6 +35,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
+from ..regressors.joint_terms import COULOMB_SMOOTHING, friction_torque
 from ..robots.robot import Robot, require_robot
 from ..types import FloatArray
 from ..validation import positive_scalar
@@ -44,8 +50,8 @@ class PinocchioPlant(RK4Plant):
         viscous: Viscous friction :math:`F_v` [N·m·s/rad], a scalar or one a joint.
         coulomb: Coulomb friction :math:`F_c` [N·m], a scalar or one a joint.
         coulomb_smoothing: :math:`\varepsilon` [rad/s] of
-            :math:`\operatorname{sgn}_\varepsilon(v) = \tanh(v/\varepsilon)`; ``0``
-            for the exact sign (discontinuous at rest).
+            :math:`\operatorname{sgn}_\varepsilon(v) = \tanh(v/\varepsilon)` (default
+            the model's, 0.01); ``0`` for the exact sign (discontinuous at rest).
         armature: Rotor inertia :math:`I_a` [kg·m²], a scalar or one a joint;
             default the robot's own (``robot.armature``).
         torque_limits: ``True`` saturates at the URDF effort limits
@@ -63,7 +69,7 @@ class PinocchioPlant(RK4Plant):
         *,
         viscous: ArrayLike = 0.0,
         coulomb: ArrayLike = 0.0,
-        coulomb_smoothing: float = 0.0,
+        coulomb_smoothing: float = COULOMB_SMOOTHING,
         armature: ArrayLike | None = None,
         torque_limits: bool | ArrayLike = False,
         timestep: float | None = None,
@@ -105,10 +111,9 @@ class PinocchioPlant(RK4Plant):
 
     def friction_torque(self, v: ArrayLike) -> FloatArray:
         r"""Joint friction :math:`F_v v + F_c \operatorname{sgn}_\varepsilon(v)` [N·m] at ``v``."""
-        v_ = np.asarray(v, dtype=float)
-        eps = self.coulomb_smoothing
-        sign = np.tanh(v_ / eps) if eps > 0.0 else np.sign(v_)
-        return np.asarray(self.viscous * v_ + self.coulomb * sign, dtype=float)
+        return friction_torque(
+            v, viscous=self.viscous, coulomb=self.coulomb, smoothing=self.coulomb_smoothing
+        )
 
     def describe(self) -> dict[str, Any]:
         """The plant's settings, JSON-able (recorded in a run's metadata)."""

@@ -24,12 +24,13 @@ Example:
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
 from ..errors import DimensionError
+from ..regressors.joint_terms import COULOMB_SMOOTHING
 from ..robots.robot import Robot
 from ..simulation.mujoco_plant import MujocoPlant
 from ..simulation.pinocchio_plant import PinocchioPlant
@@ -37,11 +38,10 @@ from ..simulation.plant import joint_values
 from ..simulation.sensors import Sensor
 from ..types import PlantLike
 from ..validation import as_float, check_choice, check_count, positive_scalar
+from .experiment import Experiment, prepare
 
 #: Longest plant step [s] by default (the control period is divided into equal steps).
 PLANT_TIMESTEP = 2e-4
-#: Default :math:`\varepsilon` [rad/s] of the Pinocchio plant's Coulomb friction ``tanh(v/eps)``.
-COULOMB_SMOOTHING = 1e-2
 
 
 @dataclass(frozen=True)
@@ -151,4 +151,42 @@ class Conditions:
         return out
 
 
-__all__ = ["COULOMB_SMOOTHING", "PLANT_TIMESTEP", "Conditions"]
+def prepare_under(
+    robot: Robot,
+    conditions: Conditions,
+    *,
+    friction: str | None = None,
+    armature: str = "known",
+    **options: Any,
+) -> Experiment:
+    """:func:`~fracpin.studies.experiment.prepare` for a run under ``conditions``.
+
+    The plant is ``robot`` with the conditions' friction and rotor inertia; the
+    model knows neither (it starts from ``robot``'s perturbed inertias, without
+    armature) unless it identifies them (``friction``, ``armature="identify"``);
+    the scores (:func:`~fracpin.studies.experiment.summarize`) use the plant's.
+    The controller knows the sensor's delay.
+
+    Args:
+        robot: The arm (its URDF inertias are the truth).
+        conditions: The plant and sensor of the run.
+        friction: Friction columns of the model (``None``: none).
+        armature: ``"known"`` (the model's own, zero) or ``"identify"``.
+        **options: Other keywords of :func:`~fracpin.studies.experiment.prepare`.
+    """
+    truth = robot.with_armature(conditions.armature(robot))
+    kinds = {"viscous": conditions.viscous, "coulomb": conditions.coulomb}
+    true_friction = {kind: value for kind, value in kinds.items() if value}
+    if armature == "identify":
+        return prepare(
+            truth, friction=friction, armature=armature, true_friction=true_friction,
+            delay=conditions.delay, **options,
+        )  # fmt: skip
+    setup = prepare(
+        robot.with_armature(np.zeros(robot.nv)), friction=friction, armature=armature,
+        true_friction=true_friction, delay=conditions.delay, **options,
+    )  # fmt: skip
+    return replace(setup, plant=truth)
+
+
+__all__ = ["PLANT_TIMESTEP", "Conditions", "prepare_under"]
