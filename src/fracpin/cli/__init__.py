@@ -34,6 +34,7 @@ COMMANDS: dict[str, str] = {
     "robots": "robots",
     "study": "study",
     "identify": "identify",
+    "scenarios": "scenarios",
 }
 
 EXIT_OK = 0

@@ -29,7 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..controllers import CompositeAdaptiveController
-from ..identification.excitation import optimize_excitation, stacked_regressor
+from ..identification.excitation import ExcitationResult, optimize_excitation, stacked_regressor
 from ..identification.physical import perturbed_robot
 from ..regressors.joint_terms import FRICTION_KINDS
 from ..regressors.parametrization import BaseParameters, regressor_for
@@ -104,6 +104,7 @@ def prepare(
     true_friction: Mapping[str, ArrayLike] | None = None,
     term_prior: float = 1.0,
     delay: int = 0,
+    excitation: ExcitationResult | None = None,
 ) -> Experiment:
     r"""Build a run: wrong model, excitation, gains and controller.
 
@@ -141,6 +142,8 @@ def prepare(
             (their initial estimate is zero): :math:`P(0) = ` ``term_prior**2``.
         delay: Measurement delay [samples] known to the controller (its
             filters pair each delayed state with the torque that produced it).
+        excitation: A result of :func:`~fracpin.identification.excitation.optimize_excitation`
+            on this arm to use instead of optimising one (several runs of one arm).
 
     Returns:
         The setup (the controller is ready; call :func:`fracpin.simulate`).
@@ -156,7 +159,7 @@ def prepare(
         model = model.with_armature(np.zeros(model.nv))  # unknown: estimated from zero
     info: dict[str, Any] = {"robot": plant.name, "seed": seed, "model_error": model_error}
     if trajectory == "fourier":
-        exc = optimize_excitation(
+        exc = excitation or optimize_excitation(
             plant,
             harmonics=harmonics,
             base_frequency=base_frequency,

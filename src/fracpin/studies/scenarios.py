@@ -1,0 +1,231 @@
+r"""The scenario table: how well the composite controller identifies a real arm, by condition.
+
+For each robot, plant (Pinocchio, MuJoCo) and condition of the arm, one run of
+the composite adaptive controller (least squares, :math:`\alpha = 1`, from a
+model whose inertias are off by up to 50 %, on the optimised excitation, at
+1 kHz), once with the rigid-body model only and once with the friction and
+armature columns identified (``friction="viscous+coulomb"``,
+``armature="identify"``). Each run is scored by
+:func:`~fracpin.studies.experiment.summarize`: base-parameter error,
+held-out torque error (against the plant's true torque, friction and rotor
+inertia included) and tracking RMS (worst joint, after 2 s).
+
+The conditions (:data:`SCENARIOS`), each unknown to the model:
+
+- ``ideal``: the rigid body of the URDF;
+- ``armature``: rotor inertias drawn from U[0.01, 0.1] kg·m² (seeded);
+- ``friction``: viscous 1.0 N·m·s/rad and Coulomb 0.5 N·m on every joint
+  (MuJoCo: ``damping`` and ``frictionloss``, dry friction with stiction);
+- ``noise``: Gaussian noise of 1e-4 rad and 1e-3 rad/s on the measurements;
+- ``delay``: the state measured 1 ms (one sample) late, the delay known to
+  the controller's filters;
+- ``all``: all of these together.
+
+Example:
+    >>> table = scenario_table(["ur5"], duration=2.0)
+    >>> print(table.markdown())
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..identification.excitation import ExcitationResult, optimize_excitation
+from ..robots.catalog import load_robot
+from ..robots.robot import Robot
+from ..simulation.simulator import simulate
+from ..validation import check_choice, positive_scalar
+from .conditions import Conditions, prepare_under
+from .experiment import summarize
+
+#: The excitation of every run: the defaults of :func:`~fracpin.studies.experiment.prepare`.
+HARMONICS, BASE_FREQUENCY = 4, 0.2
+#: Rotor inertias of the ``armature`` condition: U[low, high] [kg m^2].
+ARMATURE_RANGE = (0.01, 0.1)
+#: The conditions of the table, in order: name -> what they change (see the module docstring).
+SCENARIOS: dict[str, dict[str, Any]] = {
+    "ideal": {},
+    "armature": {"plant_armature": ARMATURE_RANGE},
+    "friction": {"plant_friction": (1.0, 0.5)},
+    "noise": {"noise": (1e-4, 1e-3)},
+    "delay": {"delay": 1},
+    "all": {
+        "plant_armature": ARMATURE_RANGE, "plant_friction": (1.0, 0.5), "noise": (1e-4, 1e-3),
+        "delay": 1,
+    },
+}  # fmt: skip
+#: Labels of the conditions in the table.
+LABELS = {
+    "ideal": "ideal",
+    "armature": "rotor inertia U[0.01, 0.1]",
+    "friction": "viscous 1.0 + Coulomb 0.5",
+    "noise": "noise 1e-4 rad, 1e-3 rad/s",
+    "delay": "1 ms delay",
+    "all": "all together",
+}
+#: The two models: without and with the friction and armature columns.
+MODELS: dict[str, dict[str, Any]] = {
+    "rigid": {"friction": None, "armature": "known"},
+    "columns": {"friction": "viscous+coulomb", "armature": "identify"},
+}
+
+
+def conditions_of(name: str, plant: str, nv: int, seed: int = 0) -> Conditions:
+    """The :class:`Conditions` of scenario ``name`` on ``plant`` for an arm of ``nv`` joints."""
+    check_choice(name, tuple(SCENARIOS), "scenario")
+    options = dict(SCENARIOS[name])
+    if "plant_armature" in options:
+        low, high = options["plant_armature"]
+        rng = np.random.default_rng(seed)
+        options["plant_armature"] = tuple(float(a) for a in rng.uniform(low, high, nv))
+    return Conditions(plant=plant, **options)
+
+
+@dataclass
+class ScenarioRow:
+    """One robot, plant and condition: the scores of both models.
+
+    Attributes:
+        robot: Robot name.
+        plant: ``"pinocchio"`` or ``"mujoco"``.
+        scenario: Key of :data:`SCENARIOS`.
+        scores: Model (``"rigid"``, ``"columns"``) -> ``parameter_error``,
+            ``held_out_torque_error``, ``tracking_rms`` (fractions and [rad]), ``wall_s``.
+    """
+
+    robot: str
+    plant: str
+    scenario: str
+    scores: dict[str, dict[str, float]] = field(default_factory=dict)
+
+
+@dataclass
+class ScenarioTable:
+    """The rows of the table and how they were made (see :func:`scenario_table`)."""
+
+    rows: list[ScenarioRow]
+    duration: float
+    dt: float
+    seed: int
+
+    def markdown(self) -> str:
+        """The table in Markdown: errors in %, tracking RMS in mrad."""
+        lines = [
+            "| robot | plant | condition | rigid: θ err | rigid: held-out | rigid: RMS"
+            " | +columns: θ err | +columns: held-out | +columns: RMS |",
+            "|---|---|---|---|---|---|---|---|---|",
+        ]
+        for row in self.rows:
+            cells = [row.robot, row.plant, LABELS[row.scenario]]
+            for model in MODELS:
+                s = row.scores[model]
+                cells += [
+                    f"{100 * s['parameter_error']:.3g} %",
+                    f"{100 * s['held_out_torque_error']:.3g} %",
+                    f"{1e3 * s['tracking_rms']:.3g} mrad",
+                ]
+            lines.append("| " + " | ".join(cells) + " |")
+        return "\n".join(lines)
+
+    def to_json(self) -> dict[str, Any]:
+        """The table as JSON-able data."""
+        return {
+            "duration": self.duration, "dt": self.dt, "seed": self.seed,
+            "rows": [vars(row) for row in self.rows],
+        }  # fmt: skip
+
+
+def run_scenario(
+    robot: Robot, plant: str, scenario: str, model: str, *, duration: float, dt: float = 1e-3,
+    seed: int = 0, maxiter: int = 30, excitation: ExcitationResult | None = None,
+) -> dict[str, float]:  # fmt: skip
+    """One run: ``robot`` on ``plant`` under ``scenario``, the ``model`` (rigid or columns).
+
+    ``excitation``: the arm's optimised excitation, if already computed.
+
+    Returns:
+        ``parameter_error``, ``held_out_torque_error``, ``tracking_rms`` (worst
+        joint after 2 s, or half the run if shorter) [rad], ``wall_s`` [s].
+    """
+    check_choice(model, tuple(MODELS), "model")
+    start = time.perf_counter()
+    conditions = conditions_of(scenario, plant, robot.nv, seed)
+    setup = prepare_under(
+        robot, conditions, dt=dt, seed=seed, maxiter=maxiter, excitation=excitation,
+        **MODELS[model],
+    )  # fmt: skip
+    result = simulate(
+        setup.model, setup.controller, setup.trajectory, duration, dt,
+        plant=conditions.make_plant(robot, dt), q0=setup.q0, progress=False,
+        sensor=conditions.make_sensor(seed), theta_true=setup.theta_true,
+    )  # fmt: skip
+    summary = summarize(setup, result, settle=min(2.0, 0.5 * duration))
+    return {
+        "parameter_error": summary["parameter_error_final"],
+        "held_out_torque_error": summary["held_out_torque_error"],
+        "tracking_rms": summary["tracking_rms_max"],
+        "wall_s": time.perf_counter() - start,
+    }
+
+
+def scenario_table(
+    robots: Sequence[str] = ("ur5", "panda"),
+    plants: Sequence[str] = ("pinocchio", "mujoco"),
+    scenarios: Sequence[str] = tuple(SCENARIOS),
+    *,
+    duration: float = 20.0,
+    dt: float = 1e-3,
+    seed: int = 0,
+    maxiter: int = 30,
+    progress: Callable[[str], None] | None = None,
+) -> ScenarioTable:
+    """Every robot × plant × scenario, both models, in a plain loop (one core).
+
+    Args:
+        robots: Robot names (:func:`~fracpin.load_robot`).
+        plants: ``"pinocchio"`` and/or ``"mujoco"``.
+        scenarios: Keys of :data:`SCENARIOS`.
+        duration: Simulated time of each run [s].
+        dt: Control period [s] (the ``delay`` scenario is one sample).
+        seed: Seed of the model error, excitation, armature draw and noise.
+        maxiter: SLSQP iterations of the excitation.
+        progress: Called with a line after each run (e.g. ``print`` to stderr).
+    """
+    duration = positive_scalar(duration, "duration")
+    for scenario in scenarios:
+        check_choice(scenario, tuple(SCENARIOS), "scenario")
+    for plant in plants:
+        check_choice(plant, ("pinocchio", "mujoco"), "plant")
+    rows = []
+    for name in robots:
+        robot = load_robot(name)
+        excitation = optimize_excitation(
+            robot, harmonics=HARMONICS, base_frequency=BASE_FREQUENCY, seed=seed, maxiter=maxiter
+        )
+        for plant in plants:
+            for scenario in scenarios:
+                row = ScenarioRow(name, plant, scenario)
+                for model in MODELS:
+                    row.scores[model] = run_scenario(
+                        robot, plant, scenario, model, duration=duration, dt=dt, seed=seed,
+                        maxiter=maxiter, excitation=excitation,
+                    )  # fmt: skip
+                    if progress is not None:
+                        s = row.scores[model]
+                        progress(
+                            f"{name} {plant} {scenario} {model}: held-out"
+                            f" {100 * s['held_out_torque_error']:.3g} % ({s['wall_s']:.1f} s)"
+                        )
+                rows.append(row)
+    return ScenarioTable(rows, duration, dt, seed)
+
+
+__all__ = [
+    "ARMATURE_RANGE", "LABELS", "MODELS", "SCENARIOS", "ScenarioRow", "ScenarioTable",
+    "conditions_of", "run_scenario", "scenario_table",
+]  # fmt: skip

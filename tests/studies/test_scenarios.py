@@ -1,0 +1,74 @@
+"""Tests of fracpin.studies.scenarios: the conditions of the table, one small table, acceptance."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import fracpin as fp
+from fracpin.studies.conditions import Conditions, prepare_under
+from fracpin.studies.experiment import summarize
+from fracpin.studies.scenarios import SCENARIOS, conditions_of, scenario_table
+
+
+def test_conditions_of_each_scenario():
+    """Each scenario sets what its name says; the rotor inertias are seeded in U[0.01, 0.1]."""
+    assert list(SCENARIOS) == ["ideal", "armature", "friction", "noise", "delay", "all"]
+    assert conditions_of("ideal", "pinocchio", 6) == Conditions()
+    armature = conditions_of("armature", "mujoco", 6, seed=3)
+    assert armature.plant == "mujoco"
+    values = np.array(armature.plant_armature)
+    assert values.shape == (6,)
+    assert np.all((values >= 0.01) & (values <= 0.1))
+    assert conditions_of("armature", "mujoco", 6, seed=3) == armature
+    every = conditions_of("all", "pinocchio", 6)
+    assert every.plant_friction == (1.0, 0.5)
+    assert every.noise == (1e-4, 1e-3)
+    assert every.delay == 1
+    with pytest.raises(fp.ParameterError, match="scenario"):
+        conditions_of("vacuum", "pinocchio", 6)
+
+
+def test_a_small_table_has_a_row_per_plant_and_scenario():
+    """Two plants x two scenarios on the 2-link arm: four rows, both models scored, Markdown."""
+    pytest.importorskip("mujoco")
+    lines = []
+    table = scenario_table(
+        ["planar_2link"], ["pinocchio", "mujoco"], ["ideal", "friction"], duration=0.3,
+        maxiter=3, progress=lines.append,
+    )  # fmt: skip
+    assert [(r.plant, r.scenario) for r in table.rows] == [
+        ("pinocchio", "ideal"), ("pinocchio", "friction"), ("mujoco", "ideal"),
+        ("mujoco", "friction"),
+    ]  # fmt: skip
+    assert len(lines) == 8
+    for row in table.rows:
+        for scores in row.scores.values():
+            assert all(np.isfinite(v) for v in scores.values())
+    # ideal joints: both plants, the same numbers (independent simulators, same dynamics)
+    ideal = [r.scores["columns"]["held_out_torque_error"] for r in table.rows[::2]]
+    assert ideal[0] == pytest.approx(ideal[1], rel=1e-6)
+    text = table.markdown().splitlines()
+    assert len(text) == 2 + 4
+    assert text[2].startswith("| planar_2link | pinocchio | ideal | ")
+    json.dumps(table.to_json())
+
+
+@pytest.mark.slow
+def test_friction_and_armature_identified_on_mujoco_ur5():
+    """MuJoCo UR5, unknown armature and friction, columns identified: held-out <= 1 % at 20 s."""
+    robot = fp.load_robot("ur5")
+    armature = conditions_of("armature", "mujoco", robot.nv).plant_armature  # U[0.01, 0.1]
+    conditions = Conditions(plant="mujoco", plant_friction=(1.0, 0.5), plant_armature=armature)
+    setup = prepare_under(
+        robot, conditions, dt=1e-3, seed=0, friction="viscous+coulomb", armature="identify"
+    )
+    result = fp.simulate(
+        setup.model, setup.controller, setup.trajectory, 20.0, 1e-3,
+        plant=conditions.make_plant(robot, 1e-3), q0=setup.q0, progress=False,
+    )  # fmt: skip
+    summary = summarize(setup, result)
+    assert summary["held_out_torque_error_initial"] > 0.05
+    assert summary["held_out_torque_error"] <= 0.01
