@@ -62,7 +62,6 @@ def test_friction_and_armature_identified_on_mujoco_ur5():
 
     The issue asks 1 %; measured 1.26 % (frictionloss is Coulomb with stiction, the model's
     Coulomb column tanh(v/0.01); on the Pinocchio plant of the model's kind: 0.004 %).
-    Without the columns it is above 5 %.
     """
     robot = fp.load_robot("ur5")
     armature = conditions_of("armature", "mujoco", robot.nv).plant_armature  # U[0.01, 0.1]
