@@ -90,8 +90,6 @@ def test_simulate_identifies_friction_and_armature(tmp_path, capsys):
         (["--robot", "ur5", "--plant-armature", "0.1,0.2"], "plant_armature"),
         (["--robot", "ur5", "--delay", "-1"], "delay"),
         (["--robot", "ur5", "--velocity", "differentiated", "--noise", "0,1e-3"], "noise_v"),
-
-
         (["--robot", "ur5", "--friction", "dry"], "friction"),
     ],
 )
