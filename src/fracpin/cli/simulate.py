@@ -266,7 +266,6 @@ def run(args: argparse.Namespace) -> int:
             dt=args.dt,
             seed=args.seed,
             model_error=args.model_error,
-            delay=conditions.delay,
             friction=friction,
             armature=args.armature,
         )

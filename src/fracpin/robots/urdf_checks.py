@@ -241,15 +241,19 @@ def _check_cycles(
         for joint in root.findall("joint")
         if joint.find("parent") is not None
     }
+    acyclic: set[str] = set()  # links whose chain of parents is known to end at a root
     for start in links:
-        seen = {start}
+        path: list[str] = []
+        on_path: set[str] = set()
         current = start
-        while current in parent_of:
-            current = parent_link.get(parent_of[current], "")
-            if current in seen:
+        while current in parent_of and current not in acyclic:
+            if current in on_path:
                 checker.add(parent_of[start], f"joints form a cycle through link {current!r}")
                 return
-            seen.add(current)
+            path.append(current)
+            on_path.add(current)
+            current = parent_link.get(parent_of[current], "")
+        acyclic.update(path)  # each link is walked once: linear in the number of links
 
 
 def _check_masses(
