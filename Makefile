@@ -10,7 +10,7 @@ OUT ?= results
 export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 
-.PHONY: install reproduce test test-fast lint bench clean
+.PHONY: install reproduce test test-fast lint bench readme-numbers readme-numbers-check clean
 
 $(BIN)/fracpin: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -30,9 +30,16 @@ test-fast: install
 	$(BIN)/python -m pytest -m "not slow"
 
 lint: install
-	$(BIN)/ruff check src tests examples benchmarks
-	$(BIN)/ruff format --check src tests examples benchmarks
+	$(BIN)/ruff check src tests examples benchmarks tools
+	$(BIN)/ruff format --check src tests examples benchmarks tools
 	$(BIN)/mypy
+
+# README.md's <!-- numbers: <command> --> blocks: rewrite them, or check them (exit 1 + diff)
+readme-numbers: install
+	$(BIN)/python tools/readme_numbers.py
+
+readme-numbers-check: install
+	$(BIN)/python tools/readme_numbers.py --check
 
 bench: install
 	for script in benchmarks/bench_*.py; do $(BIN)/python $$script || exit 1; done

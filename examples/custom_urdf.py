@@ -56,22 +56,26 @@ controller = fp.CompositeAdaptiveController(
 )
 base = fp.BaseParameters(plant)
 theta_true = base.from_standard(plant.parameters)
-q0 = plant.neutral()
 rng = np.random.default_rng(0)  # a rich, seeded excitation: 4 harmonics of 0.2 Hz per joint
-trajectory = fp.trajectories.FourierSeries(
+angles = fp.trajectories.FourierSeries(  # nv joint angles [rad] (or positions [m]), from 0
     a=rng.uniform(-0.5, 0.5, (plant.nv, 4)),
     b=rng.uniform(-0.5, 0.5, (plant.nv, 4)),
     base_frequency=0.2,
     at_rest=True,
-    start=q0,
+    start=np.zeros(plant.nv),
 )
+# continuous joints store (cos, sin): map the angles to configurations (nq entries)
+trajectory = fp.trajectories.ManifoldTrajectory(angles, plant) if plant.nq != plant.nv else angles
+q0 = trajectory(0.0)[0]
 result = fp.simulate(model, controller, trajectory, duration=duration, dt=dt, plant=plant, q0=q0)
 
 error = np.linalg.norm(result.theta - theta_true, axis=1) / np.linalg.norm(theta_true)
-tracking = np.abs(result.q - result.q_d).max(axis=1)
+tracking = np.abs(result.e).max(axis=1)  # e = q ⊖ q_d, in angles even on continuous joints
+unit = "rad or m" if plant.prismatic.any() else "rad"
 print(f"{base.dim} base parameters; relative error of the estimate:")
 for t in np.linspace(0.0, result.duration, 5):
     k = round(t / dt)
     print(
-        f"  t = {result.t[k]:5.2f} s   {100 * error[k]:6.2f} %   |q - q_d| = {tracking[k]:.2e} rad"
+        f"  t = {result.t[k]:5.2f} s   {100 * error[k]:6.2f} %   |q ⊖ q_d| = {tracking[k]:.2e}"
+        f" {unit}"
     )

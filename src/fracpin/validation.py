@@ -8,6 +8,7 @@ that every public call reports bad input the same way.
 
 from __future__ import annotations
 
+import difflib
 from collections.abc import Sequence
 from typing import Any
 
@@ -272,6 +273,32 @@ def check_choice(value: Any, choices: Sequence[str], name: str) -> str:
             expected=" | ".join(choices),
         )
     return value
+
+
+def closest_names(word: str, names: Sequence[str], count: int = 3) -> list[str]:
+    """The ``names`` closest to ``word``, ignoring case (for "did you mean ...?" hints).
+
+    A name equal to ``word`` but for case is the only one returned; otherwise
+    up to ``count`` names whose similarity (:class:`difflib.SequenceMatcher` ratio, on lower
+    case) is at least 0.6, closest first.
+    """
+    lowered = {name.lower(): name for name in reversed(list(names))}
+    key = word.lower()
+    if key in lowered:
+        return [lowered[key]]
+    found: list[str] = []
+    for match in difflib.get_close_matches(key, list(lowered), n=count, cutoff=0.6):
+        if lowered[match] not in found:
+            found.append(lowered[match])
+    return found[:count]
+
+
+def did_you_mean(word: str, names: Sequence[str]) -> str:
+    """``" (did you mean 'x'?)"`` for the closest of ``names``, or ``""`` when none is close."""
+    found = closest_names(word, names)
+    if not found:
+        return ""
+    return " (did you mean " + " or ".join(repr(name) for name in found) + "?)"
 
 
 def as_gain(value: ArrayLike, size: int, name: str, *, semidefinite: bool = False) -> FloatArray:

@@ -21,9 +21,11 @@ import argparse
 import importlib
 import sys
 import traceback
+import warnings
 from collections.abc import Sequence
+from typing import Any
 
-from ..errors import FracpinError
+from ..errors import FracpinError, FracpinWarning
 from ..version import __version__
 
 #: Sub-command name -> module (relative to this package).
@@ -88,7 +90,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             return EXIT_USAGE
         command = f"fracpin {args.command}"
         module = importlib.import_module(f".{COMMANDS[args.command]}", __name__)
-        return int(module.run(args))
+        with warnings.catch_warnings():
+            warnings.showwarning = _one_line_warnings(command)
+            return int(module.run(args))
     except KeyboardInterrupt:
         print(f"{command}: interrupted", file=sys.stderr)
         return 130
@@ -108,6 +112,34 @@ def main(argv: Sequence[str] | None = None) -> int:
             " (please report it; --debug shows the traceback)",
         )
         return EXIT_ERROR
+
+
+def _one_line_warnings(command: str) -> Any:
+    """A ``warnings.showwarning`` printing each fracpin warning once, as one line on stderr.
+
+    A command-line user gets ``fracpin simulate: warning: ...``, not Python's
+    file, line number and source line; other warnings keep Python's format.
+    """
+    original = warnings.showwarning
+    shown: set[str] = set()
+
+    def show(
+        message: Warning | str,
+        category: type[Warning],
+        filename: str,
+        lineno: int,
+        file: Any = None,
+        line: str | None = None,
+    ) -> None:
+        if not issubclass(category, FracpinWarning):
+            original(message, category, filename, lineno, file, line)
+            return
+        text = str(message)
+        if text not in shown:
+            shown.add(text)
+            print(f"{command}: warning: {text}", file=sys.stderr)
+
+    return show
 
 
 def _describe(exc: BaseException) -> str:

@@ -25,7 +25,13 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import FracpinError, FracpinWarning, ParameterError, UnknownRobotError
+from ..errors import (
+    FracpinError,
+    FracpinWarning,
+    ParameterError,
+    UnknownRobotError,
+    UnsupportedRobotError,
+)
 from ..files import write_text
 from ..regressors.joint_terms import ARMATURE_MODES, parse_friction
 from ..robots.catalog import load_robot
@@ -33,7 +39,7 @@ from ..robots.robot import Robot
 from ..simulation.simulator import simulate
 from ..studies.conditions import Conditions, prepare_under
 from ..studies.experiment import summarize
-from ..validation import positive_scalar
+from ..validation import closest_names, did_you_mean, positive_scalar
 from ..viz import figures as plots
 
 __all__ = [
@@ -44,6 +50,9 @@ __all__ = [
     "run",
     "write_figures",
 ]
+
+FIGURE_NAMES = ("parameter_error", "parameters", "tracking", "torques", "excitation")
+"""The figures of a run (each written as PNG and SVG into ``--out``)."""
 
 EXAMPLES = """examples:
   fracpin simulate --robot ur5 --duration 20 --out runs/ur5
@@ -64,10 +73,32 @@ def resolve_robot(spec: str) -> Robot:
     """
     path = pathlib.Path(spec).expanduser()
     if path.is_file():
-        return Robot.from_urdf(path)
+        try:
+            return Robot.from_urdf(path)
+        except UnsupportedRobotError as exc:
+            if exc.details.get("problem") != "mimic joint":
+                raise
+            joint = exc.details.get("element")
+            raise UnsupportedRobotError(  # the keyword arguments are not options of the CLI
+                f"{path}: joint {joint!r} is a mimic joint, which fracpin does not support;"
+                f" edit a copy of the URDF: make {joint!r} a fixed joint, or delete its"
+                " <mimic> element to control it as an independent joint",
+                element=joint,
+                problem="mimic joint",
+            ) from None
     if spec.endswith((".urdf", ".xml")) or "/" in spec:
         raise UnknownRobotError(f"no such URDF file: {spec}", name=spec, available=[])
-    return load_robot(spec)
+    try:
+        return load_robot(spec)
+    except UnknownRobotError as exc:  # in the command line's terms, not the API's
+        known = list(exc.available)
+        raise UnknownRobotError(
+            f"unknown robot {spec!r}{did_you_mean(spec, known)}; 'fracpin robots' lists the"
+            f" names ({', '.join(known)}), or give the path of a .urdf file",
+            name=spec,
+            available=known,
+            suggestions=closest_names(spec, known),
+        ) from None
 
 
 def _parameter_error_figure(result: Any, theta_true: np.ndarray) -> Any:
@@ -104,20 +135,77 @@ def write_figures(result: Any, theta_true: np.ndarray, out: pathlib.Path) -> lis
     return paths
 
 
+def output_names() -> list[str]:
+    """Every file name ``fracpin simulate`` may write into ``--out``."""
+    figures = [f"{name}.{ext}" for name in FIGURE_NAMES for ext in ("png", "svg")]
+    return ["result.npz", "summary.json", *figures]
+
+
+def previous_outputs(out: pathlib.Path) -> list[pathlib.Path]:
+    """The files of an earlier ``fracpin simulate`` run in ``out`` (only names it writes)."""
+    return [out / name for name in output_names() if (out / name).is_file()]
+
+
 def _parse_alphas(args: argparse.Namespace) -> list[float]:
+    """The orders of ``--alpha``/``--alphas``, every bad value named at once."""
     if args.alpha is not None and args.alphas is not None:
         raise ParameterError("give --alpha or --alphas, not both", name="alphas", value=args.alphas)
-    if args.alphas is not None:
+    option = "--alphas" if args.alphas is not None else "--alpha"
+    items = (
+        [item.strip() for item in args.alphas.split(",") if item.strip()]
+        if args.alphas is not None
+        else [repr(args.alpha if args.alpha is not None else 1.0)]
+    )
+    orders: list[float] = []
+    bad: list[str] = []
+    for item in items:
         try:
-            return [float(a) for a in args.alphas.split(",") if a.strip()]
-        except ValueError as exc:
+            value = float(item)
+        except ValueError:
+            bad.append(item)
+            continue
+        if not 0.0 < value <= 1.0:  # also refuses nan
+            bad.append(item)
+        orders.append(value)
+    if bad or not items:
+        raise ParameterError(
+            f"{option}: every order must be a number in (0, 1], e.g. 1,0.8,0.5;"
+            f" bad value(s): {', '.join(bad) if bad else 'none given'}",
+            name="alphas",
+            value=args.alphas if args.alphas is not None else args.alpha,
+            expected="numbers in (0, 1]",
+        )
+    return orders
+
+
+def _check_options(args: argparse.Namespace) -> tuple[float, list[float]]:
+    """Check the options that need no robot, before loading one; return duration and orders."""
+    checks = {"--duration": args.duration, "--dt": args.dt}
+    for option, value in checks.items():
+        if not (np.isfinite(value) and value > 0.0):
             raise ParameterError(
-                f"--alphas must be comma-separated numbers, got {args.alphas!r}",
-                name="alphas",
-                value=args.alphas,
-                expected="e.g. 1,0.8,0.5",
-            ) from exc
-    return [args.alpha if args.alpha is not None else 1.0]
+                f"{option} must be a positive number of seconds, got {value:g}",
+                name=option.lstrip("-"),
+                value=value,
+                expected="> 0 s",
+            )
+    if args.dt > args.duration:
+        raise ParameterError(
+            f"--dt {args.dt:g} s is longer than --duration {args.duration:g} s: the run would"
+            " have no control step; give a smaller --dt (default 1e-3) or a longer --duration",
+            name="dt",
+            value=args.dt,
+            expected=f"<= {args.duration:g} s",
+        )
+    if not 0.0 <= args.model_error < 1.0:
+        raise ParameterError(
+            f"--model-error must lie in [0, 1) (inertias scaled by factors in [1-e, 1+e],"
+            f" which must stay positive), got {args.model_error:g}",
+            name="model_error",
+            value=args.model_error,
+            expected="[0, 1)",
+        )
+    return float(args.duration), _parse_alphas(args)
 
 
 def _numbers(text: str, name: str, count: int | None = None) -> tuple[float, ...]:
@@ -245,7 +333,7 @@ def add_parser(subparsers: Any, parent: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the simulation; returns the exit code."""
-    duration = positive_scalar(args.duration, "duration")
+    duration, alphas = _check_options(args)
     conditions = conditions_from(args)
     friction = None if args.friction.strip().lower() == "none" else args.friction
     parse_friction(friction)  # a bad --friction fails before the excitation is optimised
@@ -260,7 +348,7 @@ def run(args: argparse.Namespace) -> int:
         setup = prepare_under(
             plant,
             conditions,
-            alphas=_parse_alphas(args),
+            alphas=alphas,
             gain=args.gain,
             trajectory=args.trajectory,
             dt=args.dt,
@@ -299,6 +387,11 @@ def run(args: argparse.Namespace) -> int:
     summary["wall_time"] = time.perf_counter() - start
     try:
         out.mkdir(parents=True, exist_ok=True)
+        previous = previous_outputs(out)
+        if previous:  # a later run replaces all of an earlier one: no stale figure survives
+            say(f"replacing the previous run in {out} ({len(previous)} files)")
+            for path in previous:
+                path.unlink()
         written = [out / "result.npz"]
         result.save(written[0])
         if not args.no_figures:

@@ -14,8 +14,10 @@ import os
 import sys
 import time
 import warnings
+from pathlib import Path
 from typing import Any
 
+from ..errors import FracpinError, ResultFileError
 from ..simulation.result import SimulationResult
 from ..viz import MeshcatViewer
 from .simulate import resolve_robot
@@ -67,18 +69,51 @@ def _serve_until_interrupted(viewer: Any, say: Any) -> None:
         say("stopped the meshcat server")
 
 
+def _check_robot_of(result: Any, robot: Any, path: str) -> str | None:
+    """Refuse a run recorded on other joints; a warning text if only the robot's name differs."""
+    meta = getattr(result, "metadata", {}) or {}
+    joints = list(meta.get("joint_names") or [])
+    if joints and joints != list(robot.joint_names):
+        raise ResultFileError(
+            f"{path} was recorded on robot {meta.get('robot', '?')!r} with joints {joints},"
+            f" but --robot {robot.name!r} has joints {list(robot.joint_names)}: give the"
+            " robot the run was recorded on",
+            path=path,
+            reason="other robot",
+        )
+    recorded = meta.get("robot")
+    if recorded and recorded != robot.name:
+        return (
+            f"{path} was recorded on robot {recorded!r} (its metadata), not {robot.name!r};"
+            f" replaying it on {robot.name!r}'s geometry (use --robot {recorded} to see the"
+            " robot that ran)"
+        )
+    return None
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``fracpin view``; return the exit code."""
     say = (lambda *a: None) if args.quiet else print
     offline = _no_browser(args)
+    if args.html:
+        folder = Path(args.html).expanduser().absolute().parent
+        if not folder.is_dir():  # never create folders from a mistyped path
+            raise FracpinError(
+                f"--html {args.html}: the folder {folder} does not exist; create it first"
+                " or write the file into an existing folder",
+                path=args.html,
+            )
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         robot = resolve_robot(args.robot)
         result = SimulationResult.load(args.result) if args.result else None
         viewer = MeshcatViewer(robot, server=not offline)
-    for warning in caught:
-        if not args.quiet:
-            print(f"fracpin view: warning: {warning.message}")
+    mismatch = _check_robot_of(result, robot, args.result) if result is not None else None
+    shown: set[str] = set()
+    for message in [str(w.message) for w in caught] + ([mismatch] if mismatch else []):
+        if not args.quiet and message not in shown:  # each warning once
+            shown.add(message)
+            print(f"fracpin view: warning: {message}", file=sys.stderr)
     try:
         if result is not None:
             duration = viewer.play(result, speed=args.speed)

@@ -24,16 +24,19 @@ current estimate predicts for any motion (feedforward, validation).
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..errors import FracpinError, SimulationDiverged
 from ..regressors.parametrization import projector, resolve_model
 from ..regressors.regressor import Regressor
 from ..robots.robot import Robot, require_robot
 from ..types import Diagnostics, FloatArray
 from ..validation import as_gain, as_vector, positive_scalar
+from .sampling import closed_loop_rate, period_hint, warn_if_coarse
 from .tracking import SlidingSurface, TrackingState
 
 
@@ -76,6 +79,7 @@ class AdaptiveControllerBase:
         self.Lambda = self.surface.Lambda
         self.KD = as_gain(KD, self.nv, "KD")
         self.dt = positive_scalar(dt, "dt")
+        warn_if_coarse(self.KD, robot, self.dt, type(self).__name__)
         self.regressor: Regressor
         self.regressor, self.parametrization = resolve_model(
             robot, parametrization, friction=friction, armature=armature
@@ -90,7 +94,7 @@ class AdaptiveControllerBase:
         else:
             self.theta0 = as_vector(theta0, self.dim, "theta0").copy()
         self.theta_true = (
-            None if theta_true is None else as_vector(theta_true, self.dim, "theta_true")
+            None if theta_true is None else as_vector(theta_true, self.dim, "theta_true").copy()
         )
         self._theta = self.theta0.copy()
         self._last: Diagnostics = {}
@@ -151,12 +155,39 @@ class AdaptiveControllerBase:
         Y = self.regressor.slotine_li_trusted(ref.q, ref.v, ref.v_r, ref.a_r)  # ref is checked
         return self.project(Y)
 
-    def torque(self, Y: FloatArray, ref: TrackingState) -> FloatArray:
-        r"""Return :math:`Y\hat\theta + I_a \ddot q_r - K_D s` [N m]."""
+    def torque(self, Y: FloatArray, ref: TrackingState, t: float) -> FloatArray:
+        r"""Return :math:`Y\hat\theta + I_a \ddot q_r - K_D s` [N m].
+
+        Raises:
+            SimulationDiverged: The torque or the estimate is not finite (the
+                loop diverged); the message says when and what to change
+                (:func:`~fracpin.controllers.sampling.period_hint`).
+        """
         tau = Y @ self._theta - self.KD @ ref.s
         if self.armature is not None:
             tau += self.armature * ref.a_r
+        if not (tau @ tau < math.inf and self._theta @ self._theta < math.inf):
+            self._diverged(t, ref, tau)
         return np.asarray(tau, dtype=float)
+
+    def _diverged(self, t: float, ref: TrackingState, tau: FloatArray) -> None:
+        """Raise :class:`SimulationDiverged` for a non-finite torque or estimate at ``t``."""
+        rate = None
+        if np.all(np.isfinite(ref.q)):
+            try:
+                rate = closed_loop_rate(self.KD, [self.robot.mass_matrix(ref.q)])
+            except (FracpinError, ValueError):
+                rate = None
+        hint = period_hint(rate, self.dt)
+        what = "torque" if not np.all(np.isfinite(tau)) else "parameter estimate"
+        raise SimulationDiverged(
+            f"the control loop diverged at t = {t:.6g} s: the {what} is not finite"
+            f" (|s| = {float(np.linalg.norm(ref.s)):.3g}); {hint}",
+            time=t,
+            state_norm=float(np.sqrt(ref.q @ ref.q + ref.v @ ref.v)),
+            hint=hint,
+            result=None,
+        )
 
     def record(self, ref: TrackingState, P_inv: FloatArray, **extra: FloatArray | float) -> None:
         """Store the diagnostics of this step (with ``theta_error`` and ``V`` if known)."""

@@ -90,7 +90,14 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
             (give ``alpha`` or ``alphas``, not both).
         dt: Control period [s]; ``update`` must be called every ``dt``.
         R: Weight of the identification error (SPD, size nv; default identity).
-        gain: ``"constant"`` (:math:`P = \Gamma`) or ``"least_squares"``.
+        gain: ``"least_squares"`` (default; Slotine and Li's
+            :math:`\tfrac{d}{dt}P^{-1} = W^T R W`, from :math:`P(0) = \Gamma`) or
+            ``"constant"`` (:math:`P = \Gamma`, the paper's choice). Least squares is the
+            default, in the library and in ``fracpin simulate``, because it converges
+            fast whatever the scale of :math:`\Gamma` (on the paper's case all four
+            parameters within 0.5 % by 1 s), while the constant gain converges slowly
+            and non-monotonically in :math:`\Gamma` (in the high-gain regime a larger
+            :math:`\Gamma` converges slower; after 10 s θ1 is still ~40 % off at α = 1).
         forgetting: Bounded-gain forgetting rate [1/s] (least squares; 0: off).
         gain_bound: Bound on :math:`\operatorname{tr}P` with forgetting
             (default :math:`\operatorname{tr}\Gamma`).
@@ -135,7 +142,7 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
         *,
         dt: float,
         R: ArrayLike | None = None,
-        gain: str = "constant",
+        gain: str = "least_squares",
         forgetting: float = 0.0,
         gain_bound: float | None = None,
         parametrization: Any = None,
@@ -282,7 +289,7 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
         y = y_all[index]
         theta = self.adaptation.step(self._theta, Y.T @ ref.s, W, y)
         self._theta = theta
-        tau = self.torque(Y, ref)
+        tau = self.torque(Y, ref, t)
         self.history.push(tau)
         self.record(
             ref,

@@ -1,13 +1,21 @@
-r"""Computed-torque control on the sliding surface, with the model's parameters (eq. 14).
+r"""Slotine and Li's control law with the model's own parameters (no adaptation).
 
 .. math::
 
-    \tau = M(q)\\,\\ddot q_r + C(q, \\dot q)\\,\\dot q_r + g(q) - K_D s .
+    \tau = M(q)\,\ddot q_r + C(q, \dot q)\,\dot q_r + g(q) - K_D s .
 
-If the model equals the plant, the closed loop is eq. (15),
-:math:`M \\dot s + (C + K_D) s = 0`: :math:`s \to 0` and then
-:math:`\\dot e = -\\Lambda e`, i.e. the error decays as :math:`e^{-\\Lambda t}`.
-This is the non-adaptive baseline of the adaptive controllers.
+If the model equals the plant, the closed loop is
+:math:`M \dot s + (C + K_D) s = 0`: :math:`s \to 0` and then
+:math:`\dot e = -\Lambda e`, i.e. the error decays as :math:`e^{-\Lambda t}`.
+This is the non-adaptive baseline of the adaptive controllers (their torque
+with :math:`\hat\theta = \theta^*`).
+
+It is *not* the paper's eq. (14), the classical computed torque
+:math:`\tau = M(\ddot q_d - 2\Lambda\dot e - \Lambda^2 e) + C\dot q + g`,
+which cancels :math:`C\dot q` and places the error's poles at
+:math:`-\Lambda` (double) by feedback linearisation; the law here uses
+:math:`C\dot q_r` (the passivity-based form the adaptive laws need) and
+damps :math:`s` with :math:`K_D`.
 """
 
 from __future__ import annotations
@@ -22,7 +30,7 @@ from .tracking import SlidingSurface
 
 
 class ComputedTorqueController:
-    r"""Model-based tracking controller of eq. (14) (no adaptation).
+    r"""Slotine and Li's tracking law with the model's parameters (no adaptation).
 
     Args:
         robot: Model used by the controller (its own inertial parameters).

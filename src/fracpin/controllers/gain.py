@@ -114,7 +114,7 @@ class AdaptationGain:
         check_choice(integration, INTEGRATIONS, "integration")
         self.kind = kind
         self.integration = integration
-        self.Gamma = np.asarray(Gamma, dtype=float)
+        self.Gamma = np.array(Gamma, dtype=float)  # a copy: the caller may reuse its array
         self.dim = self.Gamma.shape[0]
         as_gain(self.Gamma, self.dim, "Gamma")
         self.dt = positive_scalar(dt, "dt")
@@ -131,7 +131,7 @@ class AdaptationGain:
         self._S0: FloatArray = np.zeros((0, 0))
         self._R_factor: FloatArray | None = None
         if R is not None:
-            self.R = np.asarray(R, dtype=float)
+            self.R = np.array(R, dtype=float)
             self._S0 = np.asarray(np.linalg.inv(self.R), dtype=float) / self.dt
             # R = C C^T: C^T W and C^T y turn the weighted law into an unweighted one
             self._R_factor = np.asarray(np.linalg.cholesky(self.R).T, dtype=float)

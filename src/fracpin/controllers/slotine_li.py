@@ -88,7 +88,7 @@ class SlotineLiController(AdaptiveControllerBase):
         ref = self.surface(q, v, q_d, v_d, a_d)
         Y = self.sl_regressor(ref)
         self._theta = self._theta - self.dt * (self.Gamma @ (Y.T @ ref.s))
-        tau = self.torque(Y, ref)
+        tau = self.torque(Y, ref, t)
         self.record(ref, self._Gamma_inv)
         return tau
 

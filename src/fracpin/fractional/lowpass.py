@@ -15,7 +15,7 @@ output at the *end* of it, :math:`y(t_{k+1})`. Starting at rest, the
   zero before the first call: the filter starts at rest, with zero input, so
   a unit step ramps up over the first period).
 
-Filtering a derivative without differentiating (DESIGN.md §3). The
+Filtering a derivative without differentiating (the README's *The method in short*). The
 acceleration-free regressor needs :math:`H[\dot p]`, :math:`H[\beta]` and
 :math:`H[\tau]` on the same time grid. Take :math:`p` piecewise linear between
 the samples, so :math:`\dot p = (p_{k+1} - p_k)/\Delta t` is *exactly*

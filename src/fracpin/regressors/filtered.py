@@ -217,7 +217,7 @@ class FilteredRegressor:
         previous = self._previous
         self._previous = momentum + beta
         previous_v = self._previous_v
-        self._previous_v = v.copy()
+        self._previous_v = v.copy()  # the caller may reuse its velocity buffer
         if previous is None:
             self.bank.reset()
             if self.prefilter is not None:

@@ -20,6 +20,7 @@ from typing import Any
 from ..errors import UnknownRobotError
 from .robot import Robot
 from .urdf import default_package_dirs
+from .validation import closest_names, did_you_mean
 
 
 @dataclass(frozen=True)
@@ -95,10 +96,11 @@ def robot_urdf_path(name: str) -> Path:
         return root / _EXAMPLE_ROBOTS[name].path
     known = available_robots()
     raise UnknownRobotError(
-        f"unknown robot {name!r}; known robots: {', '.join(known)}"
-        " (or give a URDF path to Robot.from_urdf)",
+        f"unknown robot {name!r}{did_you_mean(str(name), known)}; known robots:"
+        f" {', '.join(known)} (or give a URDF path to Robot.from_urdf)",
         name=name,
         available=known,
+        suggestions=closest_names(str(name), known),
     )
 
 

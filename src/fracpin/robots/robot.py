@@ -33,7 +33,7 @@ from typing import Literal
 
 import numpy as np
 import pinocchio as pin
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from ..errors import FracpinWarning, ParameterError, UnsupportedRobotError, URDFError
 from ..types import FloatArray
@@ -88,6 +88,7 @@ class Robot:
         self._full_model = full_model if full_model is not None else model
         self._locked_ids = list(locked_ids)
         self._locked_q = locked_q
+        self._mesh_warned = [False]  # shared with copies: warn of missing meshes once
         try:
             self._data = model.createData()
         except MemoryError as exc:  # Pinocchio's data holds several nv x nv matrices
@@ -256,6 +257,25 @@ class Robot:
         return held
 
     @property
+    def prismatic(self) -> NDArray[np.bool_]:
+        """Mask ``(nv,)`` of the prismatic degrees of freedom (positions in m, efforts in N)."""
+        mask = np.zeros(self.nv, dtype=bool)
+        for joint in list(self.model.joints)[1:]:
+            if joint.shortname().startswith(("JointModelP", "JointModelPrismatic")):
+                mask[joint.idx_v : joint.idx_v + joint.nv] = True
+        return mask
+
+    @property
+    def position_units(self) -> list[str]:
+        """Unit of each degree of freedom's position: ``"rad"``, or ``"m"`` if prismatic."""
+        return ["m" if p else "rad" for p in self.prismatic]
+
+    @property
+    def effort_units(self) -> list[str]:
+        """Unit of each degree of freedom's effort: ``"N·m"``, or ``"N"`` if prismatic."""
+        return ["N" if p else "N·m" for p in self.prismatic]
+
+    @property
     def has_continuous_joints(self) -> bool:
         """True when some joint is continuous (then ``nq > nv``)."""
         return self.nq != self.nv
@@ -284,7 +304,8 @@ class Robot:
         document = self._document
         if document is None:
             return None
-        if document.missing_meshes:
+        if document.missing_meshes and not self._mesh_warned[0]:
+            self._mesh_warned[0] = True  # once per robot and its copies (visual, collision)
             warnings.warn(
                 f"{self.name}: {len(document.missing_meshes)} mesh file(s) not found and left"
                 f" out of the geometry: {document.missing_meshes[:3]}",
@@ -386,7 +407,9 @@ class Robot:
         for body in range(self.nbodies):
             chunk = values[10 * body : 10 * body + 10]
             check_body_parameters(chunk, self.joint_names[body])
-            model.inertias[body + 1] = pin.Inertia.FromDynamicParameters(chunk)
+            model.inertias[body + 1] = (
+                pin.Inertia.FromDynamicParameters(chunk) if np.any(chunk) else pin.Inertia.Zero()
+            )  # FromDynamicParameters divides by the mass
         return self._with_model(model)
 
     def with_armature(self, armature: ArrayLike) -> Robot:
@@ -451,12 +474,15 @@ def check_body_parameters(chunk: FloatArray, body: str) -> None:
         body: Name used in the message (the body's joint).
     """
     mass = float(chunk[0])
+    if mass == 0.0 and not np.any(chunk):
+        return  # a massless body (a URDF link without <inertial>): legal, unidentifiable
     if not mass > 0.0:
         raise ParameterError(
-            f"body {body!r}: mass must be > 0, got {mass}",
+            f"body {body!r}: mass must be > 0 (or all 10 parameters 0, a massless body),"
+            f" got {mass}",
             name="pi",
             value=chunk,
-            expected="mass > 0",
+            expected="mass > 0, or a massless body",
             body=body,
         )
     com = chunk[1:4] / mass

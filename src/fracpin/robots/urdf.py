@@ -22,6 +22,7 @@ from __future__ import annotations
 import os
 import site
 import sys
+import warnings
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -30,7 +31,7 @@ from urllib.parse import unquote, urlparse
 import defusedxml
 import defusedxml.ElementTree as SafeET
 
-from ..errors import UnsupportedRobotError, URDFError
+from ..errors import FracpinWarning, UnsupportedRobotError, URDFError
 from .urdf_checks import INERTIA_TOLERANCE, Checker, check_tree, inertia_problem
 
 MAX_URDF_BYTES = 50_000_000
@@ -284,6 +285,11 @@ def read_urdf(
         URDFError: The text does not parse, or the robot it describes is
             impossible (each problem named with its link or joint).
         UnsupportedRobotError: A floating or planar joint.
+
+    Warns:
+        FracpinWarning: An unknown element inside a ``<link>`` (for example a
+            misspelt ``<inertail>``), named with its link and the closest
+            known tag; it is ignored, as the URDF specification's parsers do.
     """
     text, path = _load_text(source)
     root = _parse(text)
@@ -305,6 +311,13 @@ def read_urdf(
             " prismatic or fixed",
             element=element,
             problem=problem,
+        )
+    if checker.notes:
+        where = f"{path}: " if path is not None else ""
+        warnings.warn(
+            where + "; ".join(f"link {link!r}: {note}" for link, note in checker.notes),
+            FracpinWarning,
+            stacklevel=3,
         )
     dirs = list(package_dirs or [])
     if path is not None:

@@ -16,10 +16,22 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
+from .validation import closest_names
+
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
 UNSUPPORTED_JOINT_TYPES = ("floating", "planar")
 INERTIA_TOLERANCE = 1e-9
 """Relative tolerance of the positive-definiteness and triangle-inequality checks."""
+
+LINK_TAGS = ("inertial", "visual", "collision")
+"""The elements the URDF specification allows inside a ``<link>``."""
+LINK_EXTENSIONS = (
+    "contact", "kinematic", "gravity", "surface", "self_filter", "self_collision_checking",
+    "collision_checking", "velocity_decay", "origin",
+)  # fmt: skip
+"""Simulator extensions seen inside ``<link>`` in published URDFs (PyBullet's ``<contact>``,
+Gazebo's, PR2's...), ignored without a word; ``<origin>`` directly in a link (seen in
+example-robot-data's so_arm) is ignored by every parser too."""
 
 _INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
 
@@ -30,6 +42,7 @@ class Checker:
     def __init__(self) -> None:
         self.problems: list[tuple[str, str]] = []
         self.unsupported: list[tuple[str, str]] = []
+        self.notes: list[tuple[str, str]] = []  # not errors: warned about by read_urdf
 
     def add(self, element: str, problem: str) -> None:
         """Record a problem of ``element`` (a link or joint name, or ``"robot"``)."""
@@ -152,13 +165,35 @@ def _named(root: ET.Element, tag: str, checker: Checker) -> dict[str, ET.Element
     return found
 
 
+def _check_link_tags(link_nodes: dict[str, ET.Element], checker: Checker) -> None:
+    """Note every unknown element inside a link (a misspelt ``<inertail>`` makes it massless)."""
+    for name, node in link_nodes.items():
+        for child in node:
+            tag = child.tag
+            if not isinstance(tag, str) or tag in LINK_TAGS or tag in LINK_EXTENSIONS:
+                continue
+            close = closest_names(tag, LINK_TAGS)
+            hint = f" (did you mean <{close[0]}>?)" if close else ""
+            massless = (
+                "; the link has no <inertial>, so it is massless"
+                if node.find("inertial") is None
+                else ""
+            )
+            checker.notes.append((name, f"unknown element <{tag}> ignored{hint}{massless}"))
+
+
 def check_tree(root: ET.Element, checker: Checker) -> tuple[list[str], dict[str, str]]:
     """Check a ``<robot>`` tree, recording problems in ``checker``.
+
+    Unknown elements inside a ``<link>`` (other than :data:`LINK_TAGS` and
+    :data:`LINK_EXTENSIONS`) are not errors (URDFs carry extensions) but are
+    recorded in ``checker.notes``, each with the closest known tag.
 
     Returns:
         The link names (file order) and joint name -> type.
     """
     link_nodes = _named(root, "link", checker)
+    _check_link_tags(link_nodes, checker)
     links = list(link_nodes)
     if not links:
         checker.add("robot", "the URDF has no <link>")
@@ -203,8 +238,23 @@ def check_tree(root: ET.Element, checker: Checker) -> tuple[list[str], dict[str,
             checker.add(name, f"{kind} joint needs <limit effort=... velocity=...>")
         elif limit is not None:
             checker.require(limit, "limit", ("effort", "velocity"), name)
-            for key in ("lower", "upper", "effort", "velocity"):
-                checker.floats(limit, key, 1, name)
+            bounds = {
+                key: checker.floats(limit, key, 1, name)[0]
+                for key in ("lower", "upper", "effort", "velocity")
+            }
+            if (
+                kind in ("revolute", "prismatic")
+                and limit.get("lower") is not None
+                and limit.get("upper") is not None
+                and bounds["lower"] > bounds["upper"]
+            ):
+                unit = "m" if kind == "prismatic" else "rad"
+                checker.add(
+                    name,
+                    f"<limit lower={limit.get('lower')!r} upper={limit.get('upper')!r}> is"
+                    f" reversed: lower {bounds['lower']:g} {unit} exceeds upper"
+                    f" {bounds['upper']:g} {unit}; swap them (lower <= upper)",
+                )
         dynamics = joint.find("dynamics")
         if (
             dynamics is not None
@@ -303,4 +353,12 @@ def _subtree_masses(
     return total
 
 
-__all__ = ["INERTIA_TOLERANCE", "JOINT_TYPES", "Checker", "check_tree", "inertia_problem"]
+__all__ = [
+    "INERTIA_TOLERANCE",
+    "JOINT_TYPES",
+    "LINK_EXTENSIONS",
+    "LINK_TAGS",
+    "Checker",
+    "check_tree",
+    "inertia_problem",
+]

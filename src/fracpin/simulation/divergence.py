@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from ..controllers.sampling import closed_loop_rate, period_hint
 from ..errors import FracpinError, SimulationDiverged, TrajectoryError
 from ..types import Controller, FloatArray, Trajectory
 from .recorder import Recorder
@@ -24,38 +25,16 @@ def _stiffness(setup: SimulationSetup, controller: Controller, q_rows: FloatArra
     KD = getattr(controller, "KD", None)
     if KD is None or len(q_rows) == 0:
         return None
+    picks = q_rows[np.linspace(0, len(q_rows) - 1, min(50, len(q_rows))).astype(int)]
     try:
-        from scipy.linalg import eigh
-
-        kd = np.asarray(KD, dtype=float)
-        kd = kd * np.eye(setup.nv) if kd.ndim == 0 else (np.diag(kd) if kd.ndim == 1 else kd)
-        picks = q_rows[np.linspace(0, len(q_rows) - 1, min(50, len(q_rows))).astype(int)]
-        rates = [
-            float(eigh(kd, np.asarray(setup.robot.mass_matrix(qi)), eigvals_only=True).max())
-            for qi in picks
-            if np.all(np.isfinite(qi))
-        ]
+        matrices = [setup.robot.mass_matrix(qi) for qi in picks if np.all(np.isfinite(qi))]
+        return closed_loop_rate(KD, matrices)
     except (ValueError, np.linalg.LinAlgError, FracpinError):
         return None
-    return max(rates) if rates else None
 
 
 def _hint(setup: SimulationSetup, controller: Controller, q_rows: FloatArray) -> str:
-    rate = _stiffness(setup, controller, q_rows)
-    dt = setup.dt
-    if rate is not None and rate * dt > 1.0:  # the sampled loop is unstable beyond ~2
-        advice = 0.5 / rate
-        exponent = math.floor(math.log10(advice))
-        advice = math.floor(advice / 10**exponent) * 10**exponent
-        return (
-            f"dt = {dt:.3g} s is too coarse for KD/min eig(M) = {rate:.4g} 1/s;"
-            f" use dt ≤ {advice:.1g} s (or a smaller KD)"
-        )
-    extra = f" (KD/min eig(M) = {rate:.4g} 1/s is resolved by dt = {dt:.3g} s)" if rate else ""
-    return (
-        "the sampled loop is not the cause" + extra + "; check the adaptation gain (Gamma)"
-        ", the trajectory's speed, torque limits and the plant's parameters"
-    )
+    return period_hint(_stiffness(setup, controller, q_rows), setup.dt)
 
 
 def raise_diverged(

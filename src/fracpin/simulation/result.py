@@ -241,6 +241,9 @@ class SimulationResult:
 
         if not source.is_file():
             raise fail("no such file")
+        kind = _file_kind(source)
+        if kind != "zip":
+            raise fail(kind)
         try:
             archive = np.load(source, allow_pickle=False)
             if not isinstance(archive, np.lib.npyio.NpzFile):
@@ -307,6 +310,31 @@ class SimulationResult:
             e=optional["e"],
             extras=extras,
         )
+
+
+def _file_kind(source: Path) -> str:
+    """``"zip"`` for a zip (``.npz``) archive, else why the file is not one (its first bytes)."""
+    try:
+        with source.open("rb") as handle:
+            head = handle.read(512)
+    except OSError as exc:
+        return f"unreadable ({exc.strerror})"
+    if head.startswith(b"PK\x03\x04") or head.startswith(b"PK\x05\x06"):
+        return "zip"
+    expected = "an .npz archive written by SimulationResult.save or fracpin simulate"
+    if not head:
+        return f"is empty, not {expected}"
+    if head.startswith(b"\x93NUMPY"):
+        return f"is a single .npy array, not {expected}"
+    if head[:1] == b"\x80":
+        return f"holds a pickled object, which is refused (not loaded), not {expected}"
+    try:
+        text = head.decode("utf-8")
+    except UnicodeDecodeError:
+        text = ""
+    if text and all(ch.isprintable() or ch in "\r\n\t" for ch in text):
+        return f"is a text file (it starts with {text[:40]!r}), not {expected}"
+    return f"is not {expected} (it starts with bytes {head[:8]!r})"
 
 
 def _path(path: str | os.PathLike[str]) -> Path:

@@ -10,6 +10,7 @@ result.
 from __future__ import annotations
 
 import math
+import os
 import platform
 from typing import Any
 
@@ -83,6 +84,13 @@ class SimulationSetup:
         self.plant_is_model = plant is None or plant is robot
         self.dt = positive_scalar(dt, "dt")
         duration = positive_scalar(duration, "duration")
+        if duration < self.dt * (1.0 - 1e-9):
+            raise ParameterError(
+                f"duration = {duration:g} s is shorter than one control period"
+                f" dt = {self.dt:g} s: a run needs at least one step; give a duration >= dt"
+                " (or a smaller dt)",
+                name="duration", value=duration, expected=f">= dt = {self.dt:g} s",
+            )  # fmt: skip
         self.nsteps = max(1, round(duration / self.dt))
         if isinstance(substeps, bool) or not isinstance(substeps, int | np.integer):
             raise ParameterError(
@@ -98,6 +106,7 @@ class SimulationSetup:
         self.plant = _plant(robot, plant, self.dt, self.substeps)
         self.max_speed = positive_scalar(max_speed, "max_speed")
         self.nq, self.nv = int(robot.nq), int(robot.nv)
+        _check_memory(self.nsteps, self.dt, self.nq, self.nv, controller)
         if (self.plant.nq, self.plant.nv) != (self.nq, self.nv):
             raise DimensionError(
                 f"plant has nq, nv = {self.plant.nq}, {self.plant.nv} but robot has"
@@ -147,6 +156,44 @@ def _plant(
             name="substeps", value=substeps, expected="1 with a plant object",
         )  # fmt: skip
     return plant  # type: ignore[return-value]
+
+
+def recording_bytes(nsteps: int, nq: int, nv: int, ntheta: int) -> int:
+    """Estimated peak memory [bytes] of recording ``nsteps`` steps (arrays and result copies).
+
+    Per step: ``q``, ``q_d`` (``nq`` each), ``v``, ``v_d``, ``tau``, ``s``, ``e_i``, ``e``
+    (``nv`` each), ``theta`` and a margin for scalar diagnostics, in float64, twice
+    (the recorder's arrays and the result's copies).
+    """
+    per_step = 2 * nq + 6 * nv + ntheta + 16
+    return 2 * 8 * per_step * (nsteps + 1)
+
+
+def physical_memory() -> int | None:
+    """This machine's physical memory [bytes], or None where the system does not say."""
+    try:
+        return int(os.sysconf("SC_PHYS_PAGES")) * int(os.sysconf("SC_PAGE_SIZE"))
+    except (AttributeError, ValueError, OSError):
+        return None
+
+
+def _check_memory(nsteps: int, dt: float, nq: int, nv: int, controller: Any) -> None:
+    """Refuse a run whose recording would not fit in half the machine's memory."""
+    theta = getattr(controller, "theta", None)
+    ntheta = int(np.size(theta)) if theta is not None else 0
+    need = recording_bytes(nsteps, nq, nv, ntheta)
+    total = physical_memory()
+    if total is None or need <= total // 2:
+        return
+    per_step = need / (nsteps + 1)
+    longest = (total // 2) / per_step * dt
+    raise ParameterError(
+        f"duration = {nsteps * dt:g} s at dt = {dt:g} s is {nsteps:.3g} control steps;"
+        f" recording them needs about {need / 1e9:.3g} GB, more than half of this machine's"
+        f" {total / 1e9:.3g} GB: give a duration of at most about {longest:.3g} s at this dt"
+        " (or a larger dt)",
+        name="duration", value=nsteps * dt, expected=f"<= {longest:.3g} s",
+    )  # fmt: skip
 
 
 def _check_trajectory(trajectory: Trajectory, nq: int, nv: int) -> tuple[FloatArray, ...]:
@@ -273,6 +320,8 @@ def run_metadata(
         "robot": getattr(setup.robot, "name", type(setup.robot).__name__),
         "joint_names": list(getattr(setup.robot, "joint_names", []) or []),
         "parameter_names": list(names) if names is not None else [],
+        "position_units": list(getattr(setup.robot, "position_units", ["rad"] * setup.nv)),
+        "effort_units": list(getattr(setup.robot, "effort_units", ["N·m"] * setup.nv)),
         "plant": getattr(setup.plant, "name", type(setup.plant).__name__),
         "plant_is_model": setup.plant_is_model,
         "plant_settings": plant,

@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..errors import DimensionError, FracpinError, FracpinWarning
+from ..errors import DimensionError, FracpinError, FracpinWarning, SimulationDiverged
 from ..types import (
     Controller,
     FloatArray,
@@ -192,7 +192,12 @@ def _run(
                 q_m, v_m = sensor.measure(q, v)
                 qm_rec[k] = q_m  # type: ignore[index]
                 vm_rec[k] = v_m  # type: ignore[index]
-            tau = np.asarray(controller.update(t, q_m, v_m, q_d, v_d, a_d), dtype=float)
+            try:
+                tau = np.asarray(controller.update(t, q_m, v_m, q_d, v_d, a_d), dtype=float)
+            except SimulationDiverged as exc:  # the controller's own check: add the run's
+                if getattr(exc, "result", None) is not None:
+                    raise
+                tau = np.full(setup.nv, np.nan)  # hint (the plant's M) and the partial result
             if k == 0:
                 tau = _check_first_torque(tau, setup.nv)
                 if has_diag:

@@ -17,7 +17,6 @@ from ..controllers import CompositeAdaptiveController
 from ..robots.catalog import load_robot
 from ..simulation.result import SimulationResult
 from ..simulation.simulator import simulate
-from ..trajectories import Cosine
 from . import paper
 
 #: The orders of the paper's comparison; the bank holds all of them.
@@ -89,7 +88,7 @@ def run_one(
         parametrization=paper.paper_parametrization(robot), theta0=paper.THETA0,
         theta_true=paper.THETA_STAR, **orders,
     )  # fmt: skip
-    trajectory = Cosine(paper.TRAJECTORY_AMPLITUDE, paper.TRAJECTORY_FREQUENCY)
+    trajectory = paper.trajectory()
     return simulate(
         robot, controller, trajectory, duration, dt, q0=paper.Q0, v0=np.zeros(robot.nv),
         progress=progress,

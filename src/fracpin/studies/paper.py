@@ -35,6 +35,7 @@ from numpy.typing import ArrayLike
 from ..errors import UnsupportedRobotError
 from ..regressors.parametrization import BaseParameters, LinearParametrization
 from ..robots.robot import Robot
+from ..trajectories.cosine import Cosine
 from ..types import FloatArray
 from ..validation import as_vector
 
@@ -99,18 +100,26 @@ THETA0: FloatArray = np.zeros(4)
 Q0: FloatArray = np.zeros(2)
 """Initial configuration [rad] (the arm starts at rest)."""
 
-# Trajectory of eq. (29): q_d,i(t) = A_i (1 - cos(2 pi f t)).
-# PLACEHOLDER: these constants are those of Slotine and Li's classic example
-# for this very arm (Applied Nonlinear Control, Example 9.2: 30 deg and 45 deg,
-# 1 Hz); they have not been checked against eq. (29) of the paper.
+# Trajectory of eq. (29): q_d1 = π/6 − (π/6) cos 2πt, q_d2 = π/4 − (π/4) cos 2πt [rad]
+# (checked against the paper's text; the same motion as Slotine and Li's classic
+# example for this arm, Applied Nonlinear Control, Example 9.2).
 TRAJECTORY_AMPLITUDE: FloatArray = np.array([math.pi / 6.0, math.pi / 4.0])
-"""Amplitudes A_i of eq. (29) [rad] (placeholder, see the module source)."""
+"""Amplitudes A_i of eq. (29) [rad]: π/6 and π/4."""
 
 TRAJECTORY_FREQUENCY = 1.0
-"""Frequency f of eq. (29) [Hz] (placeholder, see the module source)."""
+"""Frequency f of eq. (29) [Hz] (the argument of the cosine is 2πt)."""
 
 TRAJECTORY_FORM = "q_d(t) = A * (1 - cos(2*pi*f*t))"
-"""Shape of eq. (29) as used here (placeholder, see the module source)."""
+"""Shape of eq. (29): ``q_d,i(t) = A_i - A_i cos(2π f t)``."""
+
+
+def trajectory() -> Cosine:
+    r"""The desired motion of eq. (29), :math:`q_{d,i} = A_i (1 - \\cos 2\\pi f t)` [rad].
+
+    Returns:
+        ``Cosine(TRAJECTORY_AMPLITUDE, TRAJECTORY_FREQUENCY)``, at rest at 0 when ``t = 0``.
+    """
+    return Cosine(TRAJECTORY_AMPLITUDE, TRAJECTORY_FREQUENCY)
 
 
 def paper_regressor(q: ArrayLike, v: ArrayLike, vr: ArrayLike, ar: ArrayLike) -> FloatArray:
@@ -197,4 +206,5 @@ __all__ = [
     "paper_map",
     "paper_parametrization",
     "paper_regressor",
+    "trajectory",
 ]

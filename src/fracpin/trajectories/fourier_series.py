@@ -22,6 +22,22 @@ from .joint_trajectory import JointTrajectory, as_floats
 __all__ = ["FourierSeries"]
 
 
+def _per_joint(value: ArrayLike, n: int, name: str) -> FloatArray:
+    """A scalar or ``(n,)`` joint-angle vector as ``(n,)``, or a :class:`DimensionError`."""
+    array = np.asarray(value, dtype=float)
+    if array.size != 1 and array.shape != (n,):
+        raise DimensionError(
+            f"{name} must be a scalar or have one angle per joint ({n},), got shape"
+            f" {array.shape}; for a robot with continuous joints give angles (robot.nv"
+            " entries, e.g. np.zeros(robot.nv), not robot.neutral() of robot.nq entries)"
+            " and wrap the series in ManifoldTrajectory(series, robot)",
+            name=name,
+            expected=(n,),
+            got=array.shape,
+        )
+    return as_vector(np.broadcast_to(array, (n,)), n, name)
+
+
 class FourierSeries(JointTrajectory):
     r"""Finite Fourier series per joint (Swevers et al., 1997), for excitation.
 
@@ -79,13 +95,9 @@ class FourierSeries(JointTrajectory):
             b_arr[:, 0] = -(b_arr[:, 1:] * self.l[1:]).sum(axis=1)
         self.a, self.b = a_arr, b_arr
         self.at_rest = at_rest
-        self.offset = as_vector(
-            np.broadcast_to(np.asarray(offset, float), (self.n,)), self.n, "offset"
-        )
+        self.offset = _per_joint(offset, self.n, "offset")
         if start is not None:
-            q_start = as_vector(
-                np.broadcast_to(np.asarray(start, float), (self.n,)), self.n, "start"
-            )
+            q_start = _per_joint(start, self.n, "start")
             self.offset = q_start + (self.b / (self.omega * self.l)).sum(axis=1)
 
     def evaluate(self, t: FloatArray) -> Triple:

@@ -1,0 +1,173 @@
+"""tools/readme_numbers.py: the README's generated blocks, rewritten and checked."""
+
+from __future__ import annotations
+
+import importlib.util
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+from types import ModuleType
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+TOOL = ROOT / "tools" / "readme_numbers.py"
+
+
+def _load_tool() -> ModuleType:
+    spec = importlib.util.spec_from_file_location("readme_numbers", TOOL)
+    assert spec is not None
+    assert spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["readme_numbers"] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+tool = _load_tool()
+
+README = textwrap.dedent(
+    """\
+    # Title
+
+    Some text.
+
+    <!-- numbers: python -c "print('| a | b |'); print('|---|---|'); print('| 1 | 2 |')" -->
+    | a | b |
+    |---|---|
+    | 1 | 2 |
+    <!-- /numbers -->
+
+    ```markdown
+    <!-- numbers: this is an example in a code fence, never run -->
+    ```
+
+    <!-- numbers: python -c "print(6 * 7)" -->
+    41
+    <!-- /numbers -->
+    """
+)
+
+
+def _write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "README.md"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def _run(path: Path, *args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, str(TOOL), "--readme", str(path), *args],
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=120,
+    )
+
+
+def test_finds_blocks_and_skips_code_fences() -> None:
+    """Two blocks are found, in order, with their commands; the fenced example is not one."""
+    blocks = tool.find_blocks(README.splitlines(keepends=True))
+    assert [b.command for b in blocks] == [
+        "python -c \"print('| a | b |'); print('|---|---|'); print('| 1 | 2 |')\"",
+        'python -c "print(6 * 7)"',
+    ]
+    assert blocks[0].line == 5
+
+
+def test_check_reports_a_stale_block_with_a_diff(tmp_path: Path) -> None:
+    """--check exits 1, changes nothing and shows the stale line and its new value."""
+    path = _write(tmp_path, README)
+    run = _run(path, "--check", "--quiet")
+    assert run.returncode == 1
+    assert "-41" in run.stdout
+    assert "+42" in run.stdout
+    assert path.read_text(encoding="utf-8") == README
+
+
+def test_rewrite_then_check_passes(tmp_path: Path) -> None:
+    """Without --check the blocks are rewritten; then --check exits 0 and the rest is kept."""
+    path = _write(tmp_path, README)
+    assert _run(path, "--quiet").returncode == 0
+    text = path.read_text(encoding="utf-8")
+    assert "\n42\n<!-- /numbers -->" in text
+    assert "\n41\n" not in text
+    assert text.replace("\n42\n", "\n41\n") == README
+    assert _run(path, "--check", "--quiet").returncode == 0
+
+
+def test_only_selects_blocks_by_command(tmp_path: Path) -> None:
+    """--only PATTERN runs only the blocks whose command contains it; no match is an error."""
+    path = _write(tmp_path, README)
+    assert _run(path, "--check", "--only", "print('| a").returncode == 0  # the fresh block
+    assert _run(path, "--check", "--only", "6 * 7").returncode == 1  # the stale one
+    missing = _run(path, "--check", "--only", "no such command")
+    assert missing.returncode == 2
+    assert "no block's command contains 'no such command'" in missing.stderr
+
+
+def test_a_failing_command_is_named(tmp_path: Path) -> None:
+    """A command that exits non-zero is an error (exit 2) naming its line and command."""
+    text = README.replace('print(6 * 7)"', 'import sys; sys.exit(3)"')
+    run = _run(_write(tmp_path, text), "--check")
+    assert run.returncode == 2
+    assert "README.md:16:" in run.stderr
+    assert "sys.exit(3)" in run.stderr
+    assert "status 3" in run.stderr
+
+
+def test_a_slow_command_times_out_with_its_name(tmp_path: Path) -> None:
+    """--timeout bounds each command; the error names the command that took too long."""
+    text = README.replace('print(6 * 7)"', 'import time; time.sleep(30)"')
+    run = _run(_write(tmp_path, text), "--check", "--timeout", "1")
+    assert run.returncode == 2
+    assert "time.sleep(30)" in run.stderr
+    assert "did not finish within 1 s" in run.stderr
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("<!-- numbers: echo 1 -->\n1\n", "is never closed"),
+        ("1\n<!-- /numbers -->\n", "closes no block"),
+        ("<!-- numbers: echo 1 -->\n<!-- numbers: echo 2 -->\n<!-- /numbers -->\n", "inside"),
+        ("<!--numbers: echo 1 -->\n", "looks like a numbers marker"),
+    ],
+)
+def test_malformed_markers_are_errors(text: str, message: str) -> None:
+    """An unclosed, unopened, nested or misspelt marker is a BlockError saying which."""
+    with pytest.raises(tool.BlockError, match=message):
+        tool.find_blocks(text.splitlines(keepends=True))
+
+
+def test_commands_run_from_the_root_with_this_python_on_path(tmp_path: Path) -> None:
+    """A block's `python` is the running interpreter, and its working folder the README's."""
+    text = (
+        '<!-- numbers: python -c "import sys, os; print(sys.executable == '
+        + repr(sys.executable)
+        + ', os.getcwd())" -->\n<!-- /numbers -->\n'
+    )
+    path = _write(tmp_path, text)
+    assert _run(path, "--quiet").returncode == 0
+    assert f"True {tmp_path}" in path.read_text(encoding="utf-8")
+
+
+def _readme_blocks() -> list[str]:
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    return [block.command for block in tool.find_blocks(text.splitlines(keepends=True))]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("command", _readme_blocks())
+def test_readme_block_equals_its_command_output(command: str) -> None:
+    """Each generated block of README.md equals its command's output (make readme-numbers)."""
+    run = subprocess.run(
+        [sys.executable, str(TOOL), "--check", "--quiet", "--only", command],
+        capture_output=True,
+        text=True,
+        check=False,
+        cwd=ROOT,
+        timeout=900,
+    )
+    assert run.returncode == 0, run.stdout + run.stderr
