@@ -9,6 +9,9 @@ from pathlib import Path
 
 import pytest
 
+from _urdf_samples import MASSLESS_LINK_ARM
+from fracpin.robots.catalog import robot_urdf_path
+
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 # script -> (FRACPIN_EXAMPLE_DURATION [s], text its output must contain)
@@ -52,3 +55,27 @@ def test_example_runs(script: str, tmp_path: Path) -> None:
     assert run.returncode == 0, run.stderr[-2000:]
     assert expected in run.stdout
     assert {p.name for p in tmp_path.iterdir()} <= {"out"}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("arm", ["kinova", "massless_link"])
+def test_custom_urdf_runs_on_continuous_joints_and_massless_links(arm: str, tmp_path: Path) -> None:
+    """custom_urdf.py on an arm with continuous joints, and on one with a massless link."""
+    if arm == "kinova":
+        urdf = robot_urdf_path("kinova")
+    else:
+        urdf = tmp_path / "arm.urdf"
+        urdf.write_text(MASSLESS_LINK_ARM)
+    env = dict(os.environ, FRACPIN_EXAMPLE_DURATION="0.3", MPLBACKEND="Agg")
+    run = subprocess.run(
+        [sys.executable, str(EXAMPLES / "custom_urdf.py"), str(urdf)],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+        stdin=subprocess.DEVNULL,
+    )
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert "base parameters" in run.stdout
+    assert ("rad or m" in run.stdout) == (arm == "massless_link")  # a prismatic joint: m

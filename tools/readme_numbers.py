@@ -25,6 +25,7 @@ import argparse
 import difflib
 import os
 import re
+import signal
 import subprocess
 import sys
 import tempfile
@@ -131,22 +132,30 @@ def run_block(block: Block, root: Path, timeout: float) -> str:
             printed nothing (the message names the command and its line).
     """
     where = f"README.md:{block.line}: {block.command!r}"
+    process = subprocess.Popen(
+        block.command,
+        shell=True,
+        cwd=root,
+        env=environment(),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,  # its own process group: a timeout stops all it started
+    )
     try:
-        done = subprocess.run(
-            block.command,
-            shell=True,
-            cwd=root,
-            env=environment(),
-            capture_output=True,
-            text=True,
-            timeout=timeout,
-            check=False,
-        )
+        stdout, stderr = process.communicate(timeout=timeout)
     except subprocess.TimeoutExpired as exc:
+        os.killpg(process.pid, signal.SIGKILL)
+        process.communicate()
         raise BlockError(
             f"{where} did not finish within {timeout:g} s (--timeout); a block's command should"
             " take about 60 s at most: use a shorter run"
         ) from exc
+    except BaseException:  # Ctrl-C: stop the command and what it started, then stop
+        os.killpg(process.pid, signal.SIGKILL)
+        process.communicate()
+        raise
+    done = subprocess.CompletedProcess(block.command, process.returncode, stdout, stderr)
     if done.returncode != 0:
         tail = "\n".join(done.stderr.strip().splitlines()[-15:])
         raise BlockError(f"{where} exited with status {done.returncode}:\n{tail}")

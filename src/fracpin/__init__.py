@@ -70,7 +70,7 @@ if TYPE_CHECKING:  # what mypy and IDEs see; at run time __getattr__ imports on 
     from .identification.handoff import controller_start
     from .identification.log import JointLog, read_log
     from .identification.offline import IdentificationResult, identify
-    from .identification.physical import physical_parameters
+    from .identification.physical import perturbed_robot, physical_parameters
     from .regressors.filtered import FilteredRegressor
     from .regressors.parametrization import (
         BaseParameters,
@@ -85,6 +85,7 @@ if TYPE_CHECKING:  # what mypy and IDEs see; at run time __getattr__ imports on 
     from .simulation.result import SimulationResult
     from .simulation.simulator import simulate
     from .studies import paper
+    from .studies.experiment import damping_gain
     from .viz import figures as plots
 
 # Public name -> module that defines it (relative to this package).
@@ -121,6 +122,7 @@ _EXPORTS: dict[str, str] = {
     "JointTerms": "regressors.joint_terms",
     "friction_torque": "regressors.joint_terms",
     "physical_parameters": "identification.physical",
+    "perturbed_robot": "identification.physical",
     # fractional filters
     "FractionalLowPass": "fractional",
     "FilterBank": "fractional",
@@ -140,6 +142,7 @@ _EXPORTS: dict[str, str] = {
     "read_log": "identification.log",
     "JointLog": "identification.log",
     "controller_start": "identification.handoff",
+    "damping_gain": "studies.experiment",
 }
 
 _SUBMODULES: dict[str, str] = {
@@ -202,6 +205,7 @@ __all__ = [
     "cli",
     "controller_start",
     "controllers",
+    "damping_gain",
     "errors",
     "excitation",
     "fractional",
@@ -212,6 +216,7 @@ __all__ = [
     "optimize_excitation",
     "paper",
     "parameter_error_statistics",
+    "perturbed_robot",
     "physical_parameters",
     "plots",
     "read_log",

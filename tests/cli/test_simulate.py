@@ -154,3 +154,82 @@ def test_simulate_real_arm_options_are_recorded(tmp_path, capsys):
     assert "q_measured" in result.extras
     summary = json.loads((out / "summary.json").read_text())
     assert summary["conditions"] == conditions
+
+
+@pytest.mark.parametrize(
+    ("argv", "needles"),
+    [
+        (["--alphas", "1,x,2,0"], ["--alphas", "bad value(s): x, 2, 0"]),
+        (["--alpha", "1.5"], ["--alpha", "bad value(s): 1.5"]),
+        (["--dt", "5", "--duration", "2"], ["--dt 5 s is longer than --duration 2 s"]),
+        (["--model-error", "2"], ["--model-error must lie in [0, 1)", "got 2"]),
+        (["--duration", "nan"], ["--duration must be a positive number"]),
+    ],
+)
+def test_options_are_checked_before_the_robot_loads(argv, needles, capsys, tmp_path):
+    """Bad orders, dt, duration or model error are named in CLI terms before any robot loads."""
+    code = cli.main(["simulate", "--robot", "no_such_robot", *argv, "--out", str(tmp_path / "x")])
+    assert code == 2
+    err = capsys.readouterr().err
+    for needle in needles:
+        assert needle in err
+    assert "no_such_robot" not in err  # the robot was never looked up
+    assert "spread" not in err  # no internal names
+
+
+@pytest.mark.parametrize(
+    ("typed", "closest"), [("pnada", "panda"), ("UR5", "ur5"), ("ur55", "ur5")]
+)
+def test_unknown_robot_suggests_names_in_cli_terms(typed, closest, capsys, tmp_path):
+    """A misspelt --robot gets "did you mean" and CLI advice, no API advice."""
+    assert cli.main(["simulate", "--robot", typed, "--out", str(tmp_path / "x")]) == 2
+    err = capsys.readouterr().err
+    assert f"did you mean {closest!r}" in err
+    assert "fracpin robots" in err
+    assert "Robot.from_urdf" not in err
+
+
+def test_mimic_joint_error_in_cli_terms(capsys, tmp_path):
+    """A URDF with a mimic joint is refused with advice a CLI user can follow (edit the URDF)."""
+    urdf = tmp_path / "mimic.urdf"
+    limit = '<limit lower="-2.8" upper="2.8" velocity="2.5" effort="200"/>'
+    mimic = limit + '\n    <mimic joint="joint_1"/>'
+    xml = chain_urdf(2)
+    last = xml.rindex('<limit lower="-2.8"')
+    end = xml.index("/>", last) + 2
+    urdf.write_text(xml[:last] + mimic + xml[end:])
+    assert cli.main(["simulate", "--robot", str(urdf), "--out", str(tmp_path / "x")]) == 2
+    err = capsys.readouterr().err
+    assert "'joint_2' is a mimic joint" in err
+    assert "<mimic>" in err
+    assert "locked_joints" not in err
+    assert "mimic=" not in err
+
+
+def test_a_run_too_long_to_record_is_exit_2(capsys, tmp_path):
+    """--duration 1e9 is a clear error (exit 2), not an internal MemoryError."""
+    argv = ["simulate", "--robot", "planar_2link", "--trajectory", "cosine", "--duration", "1e9"]
+    assert cli.main([*argv, "--out", str(tmp_path / "x"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "recording them needs about" in err
+    assert "internal error" not in err
+
+
+@pytest.mark.slow
+def test_a_later_run_replaces_every_file_of_an_earlier_one(capsys, tmp_path):
+    """--out is not overwritten silently, and --no-figures leaves no stale figure behind."""
+    out = tmp_path / "run"
+    argv = ["simulate", "--robot", "rrp_3dof", "--trajectory", "cosine", "--duration", "0.3"]
+    assert cli.main([*argv, "--out", str(out)]) == 0
+    assert (out / "tracking.png").is_file()
+    (out / "notes.txt").write_text("mine")
+    first = capsys.readouterr().out
+    assert "replacing" not in first
+    assert " m " in first.split("tracking RMS")[1]  # the prismatic joint's error is in m
+    assert cli.main([*argv, "--out", str(out), "--no-figures"]) == 0
+    second = capsys.readouterr().out
+    assert f"replacing the previous run in {out}" in second
+    assert not list(out.glob("*.png"))
+    assert not list(out.glob("*.svg"))
+    assert (out / "notes.txt").read_text() == "mine"  # only files fracpin writes are removed
+    assert (out / "result.npz").is_file()

@@ -130,3 +130,42 @@ def test_server_mode_serves_until_ctrl_c(tmp_path: Path) -> None:
             process.wait()
     assert process.returncode == 0, err
     assert "stopped the meshcat server" in out
+
+
+def test_html_into_a_missing_folder_is_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """--html below a folder that does not exist is exit 2, and no folder is created."""
+    target = tmp_path / "nonexistent" / "dir" / "x.html"
+    argv = ["view", "--robot", "planar_2link", "--html", str(target), "--no-browser"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "does not exist" in err
+    assert not (tmp_path / "nonexistent").exists()
+
+
+def _ur5_result(path: Path) -> Path:
+    """A short saved run whose metadata says it ran on ur5."""
+    ur5 = fp.load_robot("ur5")
+    n, nv = 11, ur5.nv
+    zeros = np.zeros((n, nv))
+    result = fp.SimulationResult(
+        t=np.arange(n) * 0.01, q=zeros, v=zeros, q_d=zeros, v_d=zeros, tau=zeros,
+        theta=np.zeros((n, 0)), e_i=zeros, s=zeros, alpha=np.full(n, np.nan),
+        pe=np.zeros((n, 0)), V=np.full(n, np.nan),
+        metadata={"robot": "ur5", "joint_names": list(ur5.joint_names)},
+    )  # fmt: skip
+    return result.save(path)
+
+
+def test_replaying_a_run_on_another_robot_is_said(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A ur5 run viewed with --robot ur10 warns that the metadata says ur5."""
+    run = str(_ur5_result(tmp_path / "run.npz"))
+    assert main(["view", "--robot", "ur10", "--result", run, "--no-browser", "--quiet"]) == 0
+    err = capsys.readouterr().err
+    assert "recorded on robot 'ur5'" in err
+    assert "not 'ur10'" in err
+    assert main(["view", "--robot", "ur5", "--result", run, "--no-browser"]) == 0
+    assert "recorded on robot" not in capsys.readouterr().err

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -13,6 +14,7 @@ from _closed_loop import paper_trajectory, run_closed_loop
 from fracpin.controllers import CompositeAdaptiveController, Controller
 from fracpin.errors import ParameterError
 from fracpin.regressors.joint_terms import friction_torque
+from fracpin.robots.catalog import robot_urdf_path
 from fracpin.studies import paper
 
 DT = 2e-4
@@ -422,3 +424,108 @@ def test_notify_before_update_and_bad_delay_are_named() -> None:
         _paper_controller(robot).notify_applied_torque([1.0, 2.0])
     with pytest.raises(fp.ParameterError, match="delay"):
         _paper_controller(robot, delay=-1)
+
+
+def _ur5_stiff_controller() -> CompositeAdaptiveController:
+    """UR5 with KD = 50 at 1 kHz: KD/min eig(M) ~ 3,000 1/s, far beyond what 1 kHz resolves."""
+    return CompositeAdaptiveController(
+        fp.load_robot("ur5"), Lambda=10.0, KD=50.0, Gamma=1.0, lam_f=50.0, dt=1e-3
+    )
+
+
+def test_own_loop_divergence_raises_with_the_dt_hint() -> None:
+    """In one's own loop a diverging controller raises SimulationDiverged with simulate's hint."""
+    with pytest.warns(fp.FracpinWarning, match=r"too coarse for KD.*use dt ≤ 0\.0001 s"):
+        ctrl = _ur5_stiff_controller()
+    robot = ctrl.robot
+    traj = fp.trajectories.Cosine(0.3, 0.5, offset=robot.neutral())
+    q, v, dt = robot.neutral(), np.zeros(robot.nv), 1e-3
+    with np.errstate(all="ignore"), pytest.raises(fp.SimulationDiverged) as info:  # noqa: PT012
+        for k in range(1000):
+            q_d, v_d, a_d = traj(k * dt)
+            tau = ctrl.update(k * dt, q, v, q_d, v_d, a_d)
+            assert np.all(np.isfinite(tau)), "a non-finite torque was returned"
+            v = v + dt * robot.forward_dynamics(q, v, tau)
+            q = q + dt * v
+    assert 0.0 < info.value.time < 0.2
+    assert "too coarse for KD/min eig(M)" in info.value.hint
+    assert "use dt ≤ 0.0001 s" in str(info.value)
+
+
+def test_no_coarse_dt_warning_where_the_loop_is_resolved() -> None:
+    """The paper's gains at 5 kHz, and a soft KD on a stretched double pendulum: no warning."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", fp.FracpinWarning)
+        _paper_controller(fp.load_robot("planar_2link"))
+        CompositeAdaptiveController(
+            fp.load_robot("double_pendulum_continuous"), 10.0, 5.0, 1.0, 50.0, dt=5e-4
+        )
+
+
+def test_default_gain_is_least_squares() -> None:
+    """One default gain, the same as fracpin simulate's: least squares."""
+    robot = fp.load_robot("planar_2link")
+    assert _paper_controller(robot).gain == "least_squares"
+    assert "least_squares" in (CompositeAdaptiveController.__init__.__doc__ or "") + (
+        CompositeAdaptiveController.__doc__ or ""
+    )
+
+
+def _own_loop(ctrl: CompositeAdaptiveController, steps: int, reuse: bool) -> np.ndarray:
+    """Drive ``ctrl`` through ``steps`` samples; with ``reuse`` every input is one mutated buffer.
+
+    The torque it returns is also scribbled over after use, as a caller may do.
+    """
+    robot = ctrl.robot
+    traj = paper_trajectory()
+    q, v = np.zeros(2), np.zeros(2)
+    buffers = [np.zeros(2) for _ in range(5)]
+    torques = []
+    for k in range(steps):
+        t = k * DT
+        q_d, v_d, a_d = traj(t)
+        args = [q, v, q_d, v_d, a_d]
+        if reuse:
+            for buffer, value in zip(buffers, args, strict=True):
+                buffer[:] = value
+            args = buffers
+        tau = ctrl.update(t, *args)
+        torques.append(tau.copy())
+        a = robot.forward_dynamics(q, v, tau)
+        v = v + DT * a
+        q = q + DT * v
+        if reuse:
+            for buffer in buffers:
+                buffer[:] = 1e3  # the caller reuses its buffers for something else
+            tau[:] = -1e3
+    return np.array(torques)
+
+
+@pytest.mark.parametrize("gain", ["constant", "least_squares"])
+def test_reused_mutated_input_buffers_change_nothing(gain: str) -> None:
+    """A loop reusing and overwriting its q, v, q_d, v_d, a_d and tau arrays gets the same run."""
+    # with armature: its term in the filtered regressor uses the previous velocity
+    robot = fp.Robot.from_urdf(robot_urdf_path("planar_2link"), armature=[0.05, 0.02])
+    fresh = _paper_controller(robot, gain=gain, alphas=[1.0, 0.6], alpha=None)
+    reused = _paper_controller(robot, gain=gain, alphas=[1.0, 0.6], alpha=None)
+    np.testing.assert_array_equal(_own_loop(reused, 400, True), _own_loop(fresh, 400, False))
+    np.testing.assert_array_equal(reused.theta, fresh.theta)
+
+
+def test_constructor_arguments_are_copied() -> None:
+    """Mutating the arrays given to the constructor (gains, theta0, theta_true) changes nothing."""
+    robot = fp.load_robot("planar_2link")
+    arrays = {
+        "Lambda": np.array(paper.LAMBDA, dtype=float),
+        "KD": np.array(paper.KD, dtype=float),
+        "Gamma": np.array(paper.GAMMA, dtype=float),
+        "theta0": np.zeros(4),
+        "theta_true": np.array(paper.THETA_STAR),
+    }
+    options = {"alpha": 1.0, "dt": DT, "parametrization": paper.paper_parametrization(robot)}
+    mutated = CompositeAdaptiveController(robot, lam_f=paper.LAM_F, **arrays, **options)
+    for array in arrays.values():
+        array *= 3.0
+    fresh = _paper_controller(robot)
+    np.testing.assert_array_equal(_own_loop(mutated, 200, False), _own_loop(fresh, 200, False))
+    np.testing.assert_array_equal(mutated.diagnostics["V"], fresh.diagnostics["V"])

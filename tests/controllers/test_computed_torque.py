@@ -7,7 +7,7 @@ import pytest
 
 import fracpin as fp
 from _closed_loop import run_closed_loop
-from fracpin.controllers import ComputedTorqueController, Controller
+from fracpin.controllers import ComputedTorqueController, Controller, computed_torque
 
 
 def _hold(q_d: np.ndarray):
@@ -77,3 +77,12 @@ def test_nan_target_is_named() -> None:
     with pytest.raises(fp.NonFiniteError) as info:
         ctrl.update(0.0, z, z, z, np.array([0.0, np.nan]), z)
     assert info.value.name == "v_d"
+
+
+def test_docstrings_name_the_law_that_is_implemented():
+    """The law is Slotine and Li's with the model's parameters, not the paper's eq. (14)."""
+    module_doc = computed_torque.__doc__ or ""
+    assert "Slotine and Li" in module_doc.splitlines()[0]
+    assert "eq. 14" not in module_doc.splitlines()[0]
+    assert "*not* the paper's eq. (14)" in module_doc
+    assert "eq. (14)" not in (ComputedTorqueController.__doc__ or "")

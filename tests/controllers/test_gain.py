@@ -174,3 +174,20 @@ def test_global_error_order(integration: str, order: float) -> None:
     errors = [np.linalg.norm(_discrete(dt, 2.0, integration) - reference) for dt in (4e-3, 2e-3)]
     measured = np.log2(errors[0] / errors[1])
     assert measured == pytest.approx(order, abs=0.25), errors
+
+
+@pytest.mark.parametrize("kind", ["constant", "least_squares"])
+def test_gain_copies_gamma_and_r(kind):
+    """Mutating the Gamma and R arrays after construction changes no step."""
+    rng = np.random.default_rng(3)
+    Gamma, R = np.diag([1.0, 2.0, 0.5]), np.diag([1.0, 3.0])
+    mutated = AdaptationGain(Gamma, kind, 1e-3, R=R)
+    fresh = AdaptationGain(Gamma.copy(), kind, 1e-3, R=R.copy())
+    Gamma *= 100.0
+    R *= 100.0
+    theta_m = theta_f = np.zeros(3)
+    for _ in range(20):
+        W, y, Yts = rng.normal(size=(2, 3)), rng.normal(size=2), rng.normal(size=3)
+        theta_m = mutated.step(theta_m, Yts, W, y)
+        theta_f = fresh.step(theta_f, Yts, W, y)
+    np.testing.assert_array_equal(theta_m, theta_f)

@@ -47,3 +47,18 @@ def test_single_order_never_switches() -> None:
     for k in range(100):
         assert sel.update(k * 1e-3, np.ones((1, 3, 2))) == 0
     assert sel.pe.shape == (1,)
+
+
+def test_reused_w_buffer_changes_nothing():
+    """The selector keeps no reference to W: a reused, overwritten buffer gives the same choice."""
+    rng = np.random.default_rng(5)
+    fresh = OrderSelector([1.0, 0.5], 2, 1e-3, dwell_time=0.0, sample_period=1e-3)
+    reused = OrderSelector([1.0, 0.5], 2, 1e-3, dwell_time=0.0, sample_period=1e-3)
+    buffer = np.zeros((2, 2, 2))
+    for k in range(200):
+        W = rng.normal(size=(2, 2, 2)) * np.array([1.0, 1.0 + k / 50])[:, None, None]
+        buffer[:] = W
+        assert reused.update(k * 1e-3, buffer) == fresh.update(k * 1e-3, W.copy())
+        buffer[:] = 1e6
+    np.testing.assert_array_equal(reused.Q, fresh.Q)
+    np.testing.assert_array_equal(reused.pe, fresh.pe)

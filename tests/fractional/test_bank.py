@@ -64,3 +64,20 @@ def test_bank_rejects_bad_input_and_keeps_state() -> None:
     for bad in ([], [0.5, 1.2], [0.0]):
         with pytest.raises(ParameterError, match="alphas"):
             FilterBank(bad, 120.0, DT)
+
+
+@pytest.mark.parametrize("hold", ["zoh", "foh"])
+def test_reused_input_buffer_changes_nothing(hold):
+    """Filters keep copies of what they need (foh: the previous input), not the caller's array."""
+    rng = np.random.default_rng(2)
+    fresh = FilterBank([1.0, 0.6], 20.0, 1e-3, hold=hold)
+    reused = FilterBank([1.0, 0.6], 20.0, 1e-3, hold=hold)
+    single = FractionalLowPass(0.6, 20.0, 1e-3, hold=hold)
+    single_fresh = FractionalLowPass(0.6, 20.0, 1e-3, hold=hold)
+    buffer = np.zeros(3)
+    for _ in range(100):
+        u = rng.normal(size=3)
+        buffer[:] = u
+        np.testing.assert_array_equal(reused.step(buffer), fresh.step(u.copy()))
+        np.testing.assert_array_equal(single.step(buffer), single_fresh.step(u.copy()))
+        buffer[:] = 1e9

@@ -15,7 +15,7 @@ from fracpin.identification.excitation import (
     stacked_regressor,
 )
 from fracpin.robots.chain import chain_urdf
-from fracpin.trajectories import Cosine, FourierSeries, check_limits
+from fracpin.trajectories import Cosine, FourierSeries, JointLimits, check_limits
 
 
 @pytest.fixture(scope="module")
@@ -138,3 +138,38 @@ def test_fourier_series_is_a_valid_excitation_input(ur5):
         warnings.simplefilter("error", ExcitationWarning)
         report = check_excitation(ur5, series, samples=100)
     assert report.rank == report.dim
+
+
+def _fourier(robot, amplitude: float, seed: int = 0):
+    limits = JointLimits.from_robot(robot, lower=-np.pi, upper=np.pi, scale=0.9)
+    rng = np.random.default_rng(seed)
+    shape = (robot.nv, 4)
+    return FourierSeries(
+        rng.uniform(-amplitude, amplitude, shape),
+        rng.uniform(-amplitude, amplitude, shape),
+        0.2,
+        at_rest=True,
+        start=0.5 * (limits.lower + limits.upper),
+    )
+
+
+def test_poorly_identifiable_directions_are_named():
+    """so100: two directions excited ~1e6 times less than the best are named in a warning."""
+    robot = fp.load_robot("so100")
+    with pytest.warns(ExcitationWarning, match="poorly identifiable") as caught:
+        report = check_excitation(robot, _fourier(robot, 0.1))
+    assert report.rank == report.dim  # identifiable in theory
+    assert len(report.poorly_excited) == 2
+    text = str(caught[0].message)
+    assert "elbow_flex.mx" in text
+    assert "shoulder_pan.mz" in text
+    assert report.condition > 1e6
+
+
+def test_well_excited_arm_gives_no_warning():
+    """UR5 with a seeded Fourier series (condition ~500): no poorly identifiable direction."""
+    robot = fp.load_robot("ur5")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ExcitationWarning)
+        report = check_excitation(robot, _fourier(robot, 0.3, seed=1))
+    assert report.poorly_excited == []

@@ -13,6 +13,7 @@ from _closed_loop import paper_trajectory, run_closed_loop
 from fracpin.controllers import ComputedTorqueController
 from fracpin.regressors.filtered import FilteredRegressor
 from fracpin.regressors.joint_terms import friction_torque
+from fracpin.robots.catalog import robot_urdf_path
 from fracpin.studies import paper
 from fracpin.studies.experiment import damping_gain
 
@@ -289,3 +290,22 @@ def test_friction_identity_on_continuous_and_prismatic_joints(name: str) -> None
     W, y = _replay(fr, run)
     residual = np.einsum("kjnd,d->kjn", W, fr.parametrization.from_standard(pi)) - y
     assert np.abs(residual).max() <= 1e-6 * np.abs(y).max()
+
+
+def test_reused_velocity_buffer_keeps_the_armature_term():
+    """A loop that reuses (and overwrites) its q, v, tau buffers gets the same W and y."""
+    robot = fp.Robot.from_urdf(robot_urdf_path("planar_2link"), armature=[0.05, 0.02])
+    par = paper.paper_parametrization(robot)
+    traj = paper_trajectory()
+    fresh = FilteredRegressor(robot, par, [1.0, 0.6], paper.LAM_F, DT)
+    reused = FilteredRegressor(robot, par, [1.0, 0.6], paper.LAM_F, DT)
+    q_buf, v_buf, tau_buf = np.zeros(2), np.zeros(2), np.zeros(2)
+    for k in range(300):
+        q, v, _ = traj(k * DT)
+        tau = 10.0 * np.sin(k * DT) * np.ones(2)
+        W, y = fresh.update(q.copy(), v.copy(), tau.copy())
+        q_buf[:], v_buf[:], tau_buf[:] = q, v, tau
+        W_r, y_r = reused.update(q_buf, v_buf, tau_buf)
+        np.testing.assert_array_equal(W_r, W)
+        np.testing.assert_array_equal(y_r, y)
+        q_buf[:] = v_buf[:] = tau_buf[:] = 7.0  # the caller reuses the buffers

@@ -91,3 +91,23 @@ def test_options_are_passed_to_from_urdf():
     robot = fp.load_robot("planar_2link", name="arm", armature=[0.1, 0.1])
     assert robot.name == "arm"
     np.testing.assert_allclose(robot.armature, 0.1)
+
+
+@pytest.mark.parametrize(
+    ("typed", "suggested"),
+    [("pnada", ["panda"]), ("UR5", ["ur5"]), ("ur55", ["ur5"]), ("Planar_2Link", ["planar_2link"])],
+)
+def test_unknown_name_suggests_the_closest(typed, suggested):
+    """A misspelt or wrongly-cased name is answered with the closest names, case-insensitively."""
+    with pytest.raises(UnknownRobotError) as info:
+        fp.load_robot(typed)
+    assert info.value.suggestions[: len(suggested)] == suggested
+    assert f"did you mean {suggested[0]!r}" in str(info.value)
+
+
+def test_far_name_suggests_nothing():
+    """A name close to none of the robots gets no "did you mean"."""
+    with pytest.raises(UnknownRobotError) as info:
+        fp.load_robot("zzzzzzzz")
+    assert info.value.suggestions == []
+    assert "did you mean" not in str(info.value)

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import functools
+import warnings
 
 import numpy as np
 import pinocchio as pin
 import pytest
 
 import fracpin as fp
+from _urdf_samples import MASSLESS_LINK_ARM
 from fracpin.errors import (
     DimensionError,
     NonFiniteError,
@@ -308,3 +310,66 @@ def test_regressor_needs_a_robot():
     """Regressor of something else gives ParameterError."""
     with pytest.raises(ParameterError, match="Robot"):
         fp.Regressor("panda")
+
+
+def test_massless_intermediate_link_is_legal():
+    """A link without <inertial> between two joints loads; its 10 parameters are 0 and stay so."""
+    robot = fp.Robot.from_urdf(MASSLESS_LINK_ARM)
+    slide = robot.joint_names.index("slide")
+    np.testing.assert_array_equal(robot.parameters[10 * slide : 10 * slide + 10], 0.0)
+    heavier = robot.with_parameters(1.3 * robot.parameters)  # what custom_urdf.py does
+    assert np.all(np.isfinite(heavier.parameters))
+    np.testing.assert_allclose(heavier.parameters, 1.3 * robot.parameters, rtol=1e-12, atol=1e-15)
+    q = robot.random_configuration(0)
+    M = heavier.mass_matrix(q)
+    np.testing.assert_allclose(M, 1.3 * robot.mass_matrix(q), rtol=1e-12)
+    assert np.linalg.eigvalsh(M).min() > 0.0  # the slide still carries l2
+    base = fp.BaseParameters(robot)
+    Y = fp.Regressor(robot).torque(q, np.ones(3), np.ones(3))
+    tau = robot.inverse_dynamics(q, np.ones(3), np.ones(3))
+    theta = base.from_standard(robot.parameters)
+    np.testing.assert_allclose(base.project(Y) @ theta, tau, atol=1e-12)
+
+
+def test_massless_body_needs_all_ten_parameters_zero():
+    """Mass 0 with a non-zero first moment or inertia is still refused, naming the body."""
+    robot = fp.load_robot("planar_2link")
+    pi = robot.parameters.copy()
+    pi[10:20] = 0.0
+    assert np.all(np.isfinite(robot.with_parameters(pi).parameters))  # massless: accepted
+    pi[14] = 0.1
+    with pytest.raises(ParameterError, match="mass must be > 0"):
+        robot.with_parameters(pi)
+
+
+def test_prismatic_degrees_of_freedom_and_units():
+    """rrp_3dof's slider is prismatic: its position is in m and its effort in N."""
+    robot = fp.load_robot("rrp_3dof")
+    assert robot.prismatic.tolist() == [False, False, True]
+    assert robot.position_units == ["rad", "rad", "m"]
+    assert robot.effort_units == ["N·m", "N·m", "N"]
+    assert not fp.load_robot("panda").prismatic.any()
+
+
+def test_missing_mesh_warning_is_given_once(tmp_path):
+    """Visual, collision and a with_parameters copy of a robot with a missing mesh: one warning."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        robot = fp.Robot.from_urdf(VISUAL_MISSING_MESH)
+        assert robot.visual_model is not None
+        assert robot.collision_model is not None
+        assert robot.with_parameters(robot.parameters).visual_model is not None
+    messages = [str(w.message) for w in caught if "mesh" in str(w.message)]
+    assert len(messages) == 1, messages
+
+
+VISUAL_MISSING_MESH = """<robot name="meshy">
+  <link name="base"/>
+  <link name="a"><inertial><mass value="1"/>
+    <inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial>
+    <visual><geometry><mesh filename="package://nowhere/a.stl"/></geometry></visual>
+    <collision><geometry><mesh filename="package://nowhere/a_collision.stl"/></geometry></collision>
+  </link>
+  <joint name="j" type="revolute"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
+</robot>"""

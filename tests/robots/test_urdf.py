@@ -14,6 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import fracpin as fp
+from _urdf_samples import MISSPELT_INERTIAL_ARM, REVERSED_LIMITS_ARM
 from fracpin.errors import FracpinError, FracpinWarning, UnsupportedRobotError, URDFError
 from fracpin.robots import urdf as urdf_module
 from fracpin.robots.urdf import inertia_problem, read_urdf, resolve_uri
@@ -451,3 +452,32 @@ def test_fuzzed_urdf_loads_or_raises_fracpin_error(text):
     q = robot.neutral()
     M = robot.mass_matrix(q)
     assert M.shape == (robot.nv, robot.nv)
+
+
+def test_reversed_limits_are_an_error_naming_the_joint():
+    """A prismatic joint with lower > upper is a URDFError naming it (not a missing limit)."""
+    pattern = r"reversed.*0\.2 m exceeds upper -0\.1 m"
+    error = expect_urdf_error(REVERSED_LIMITS_ARM, "slide", pattern)
+    assert "swap" in str(error)
+    reversed_revolute = two_link().replace('lower="-1" upper="1"', 'lower="1" upper="-1"', 1)
+    expect_urdf_error(reversed_revolute, "j1", r"lower 1 rad exceeds upper -1 rad")
+
+
+def test_misspelt_inertial_is_named_in_a_warning():
+    """An unknown element inside a link warns with the link, the tag and the closest known tag."""
+    with pytest.warns(FracpinWarning) as caught:
+        robot = fp.Robot.from_urdf(MISSPELT_INERTIAL_ARM)
+    text = " ".join(str(w.message) for w in caught)
+    assert "link 'carriage'" in text
+    assert "<inertail>" in text
+    assert "did you mean <inertial>?" in text
+    assert "massless" in text
+    assert robot.nv == 3
+
+
+@pytest.mark.parametrize("name", ["so100", "panda", "ur5", "planar_2link"])
+def test_known_urdf_extensions_do_not_warn(name):
+    """Catalogue robots (with simulator extensions such as <contact>) load without that warning."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", FracpinWarning)
+        fp.load_robot(name)

@@ -226,3 +226,21 @@ def test_summary_and_errors():
     np.testing.assert_allclose(summary["theta_error_percent"], [10.0, 100.0])
     np.testing.assert_allclose(summary["tracking_rms"], [0.01])
     assert result.duration == pytest.approx(3.0)
+
+
+@pytest.mark.parametrize(
+    ("content", "reason"),
+    [
+        (b"t,q_j1\n0,0.1\n", "is a text file"),
+        (b"", "is empty"),
+        (b"\x93NUMPY\x01\x00v\x00", "single .npy array"),
+        (pickle.dumps({"t": 1}), "pickled object"),
+        (bytes(range(200, 256)), "is not an .npz archive"),
+    ],
+)
+def test_a_file_that_is_not_an_archive_is_named_for_what_it_is(tmp_path: Path, content, reason):
+    """A text file (or empty, .npy, pickle, binary) passed as .npz says what it is."""
+    path = tmp_path / "run.npz"
+    path.write_bytes(content)
+    with pytest.raises(ResultFileError, match=reason):
+        SimulationResult.load(path)

@@ -9,12 +9,14 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+import fracpin as fp
 from _sim_helpers import PD, Torque, hold, pendulum, planar_2link, rotor, sine_traj
 from fracpin.errors import (
     DimensionError,
     FracpinWarning,
     NonFiniteError,
     ParameterError,
+    SimulationDiverged,
     TrajectoryError,
 )
 from fracpin.simulation.simulator import simulate
@@ -235,3 +237,19 @@ def test_saturated_torque_is_notified_to_the_controller():
     )  # fmt: skip
     np.testing.assert_array_equal(np.array(ctrl.applied), res.tau)
     assert np.abs(res.extras["tau_command"]).max() > 3.0
+
+
+def test_controller_divergence_gets_the_partial_result():
+    """A controller whose update raises SimulationDiverged: simulate adds the partial result."""
+    robot = fp.load_robot("ur5")
+    with pytest.warns(fp.FracpinWarning, match="too coarse for KD"):
+        controller = fp.CompositeAdaptiveController(
+            robot, Lambda=10.0, KD=50.0, Gamma=1.0, lam_f=50.0, dt=1e-3
+        )
+    q0 = robot.neutral()
+    trajectory = fp.trajectories.Cosine(0.3, 0.5, offset=q0)
+    with np.errstate(all="ignore"), pytest.raises(SimulationDiverged) as info:
+        simulate(robot, controller, trajectory, duration=0.2, dt=1e-3, progress=False)
+    assert info.value.result is not None
+    assert 0.0 < info.value.time < 0.2
+    assert "too coarse for KD/min eig(M)" in str(info.value)

@@ -124,3 +124,16 @@ def test_trajectory_constants_are_declared():
     assert paper.TRAJECTORY_AMPLITUDE.shape == (2,)
     assert paper.TRAJECTORY_FREQUENCY > 0
     np.testing.assert_array_equal(paper.Q0, np.zeros(2))
+
+
+def test_eq29_trajectory_by_value():
+    """Eq. (29): q_d1 = π/6 − (π/6) cos 2πt, q_d2 = π/4 − (π/4) cos 2πt, with its derivatives."""
+    trajectory = paper.trajectory()
+    for t in (0.0, 0.1, 0.25, 0.5, 0.8, 1.3, 7.77):
+        q, v, a = trajectory(t)
+        w = 2.0 * np.pi
+        amplitude = np.array([np.pi / 6.0, np.pi / 4.0])
+        np.testing.assert_allclose(q, amplitude - amplitude * np.cos(w * t), atol=1e-15)
+        np.testing.assert_allclose(v, amplitude * w * np.sin(w * t), atol=1e-13)
+        np.testing.assert_allclose(a, amplitude * w**2 * np.cos(w * t), atol=1e-12)
+    np.testing.assert_allclose(trajectory(0.5)[0], [np.pi / 3.0, np.pi / 2.0], atol=1e-15)

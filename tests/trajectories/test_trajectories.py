@@ -85,3 +85,14 @@ def test_non_numeric_input_is_a_fracpin_error():
         Cosine(amplitude="big", frequency=1.0)
     with pytest.raises(ParameterError, match="t must be numeric"):
         Cosine(amplitude=1.0, frequency=1.0)("now")
+
+
+def test_fourier_start_of_configuration_size_is_a_clear_error():
+    """Start with nq entries (robot.neutral() of a continuous arm) names the fix, not numpy."""
+    with pytest.raises(DimensionError, match="ManifoldTrajectory") as info:
+        FourierSeries(np.zeros((6, 2)), np.zeros((6, 2)), 0.2, start=np.zeros(9))
+    assert info.value.name == "start"
+    assert info.value.got == (9,)
+    np.testing.assert_allclose(
+        FourierSeries(np.zeros((2, 2)), np.zeros((2, 2)), 0.2, start=0.5)(0.0)[0], [0.5, 0.5]
+    )

@@ -135,6 +135,14 @@ def write_figures(result: Any, theta_true: np.ndarray, out: pathlib.Path) -> lis
     return paths
 
 
+def _worst_by_unit(values: list[float], units: list[str]) -> str:
+    """The largest value of each unit, e.g. ``"3.1e-05 rad, 2.0e-06 m"`` (prismatic joints in m)."""
+    worst: dict[str, float] = {}
+    for value, unit in zip(values, units, strict=True):
+        worst[unit] = max(worst.get(unit, 0.0), float(value))
+    return ", ".join(f"{value:.2e} {unit}" for unit, value in worst.items())
+
+
 def output_names() -> list[str]:
     """Every file name ``fracpin simulate`` may write into ``--out``."""
     figures = [f"{name}.{ext}" for name in FIGURE_NAMES for ext in ("png", "svg")]
@@ -406,7 +414,7 @@ def run(args: argparse.Namespace) -> int:
         f"{100 * summary['parameter_error_final']:.3g}%,"
         f" held-out torque error {100 * summary['held_out_torque_error']:.3g}%,"
         f" tracking RMS after {summary['tracking_rms_after']:.3g} s"
-        f" {summary['tracking_rms_max']:.2e} rad (worst joint)"
+        f" {_worst_by_unit(summary['tracking_rms'], plant.position_units)} (worst joint)"
     )
     say("wrote:")
     for path in written:

@@ -97,10 +97,10 @@ def run(args: argparse.Namespace) -> int:
     offline = _no_browser(args)
     if args.html:
         folder = Path(args.html).expanduser().absolute().parent
-        if not folder.is_dir():  # never create folders from a mistyped path
+        if not folder.parent.is_dir():  # one new folder at most: never a tree from a typo
             raise FracpinError(
-                f"--html {args.html}: the folder {folder} does not exist; create it first"
-                " or write the file into an existing folder",
+                f"--html {args.html}: the folder {folder.parent} does not exist; create it"
+                " first or write the file into an existing folder",
                 path=args.html,
             )
     with warnings.catch_warnings(record=True) as caught:
@@ -111,7 +111,7 @@ def run(args: argparse.Namespace) -> int:
     mismatch = _check_robot_of(result, robot, args.result) if result is not None else None
     shown: set[str] = set()
     for message in [str(w.message) for w in caught] + ([mismatch] if mismatch else []):
-        if not args.quiet and message not in shown:  # each warning once
+        if message not in shown:  # each warning once, on stderr (also with --quiet)
             shown.add(message)
             print(f"fracpin view: warning: {message}", file=sys.stderr)
     try:

@@ -49,6 +49,7 @@ from ..types import FloatArray
 from ..validation import as_rng, positive_scalar
 
 __all__ = [
+    "POOR_TOL",
     "ExcitationReport",
     "ExcitationResult",
     "check_excitation",
@@ -72,6 +73,9 @@ class ExcitationReport:
         unexcited: For each direction the trajectory does not excite (numerically
             null right-singular vectors), the parameter names that dominate it,
             e.g. ``"0.71*m2 - 0.71*mx2"``.
+        poorly_excited: The same, for the excited directions whose singular
+            value is below ``poor_tol`` times the largest: identifiable in
+            theory, but their estimates converge very slowly (or to noise).
     """
 
     condition: float
@@ -79,6 +83,7 @@ class ExcitationReport:
     dim: int
     singular_values: FloatArray
     unexcited: list[str] = field(default_factory=list)
+    poorly_excited: list[str] = field(default_factory=list)
 
 
 @dataclass(frozen=True)
@@ -157,19 +162,37 @@ def _gram(Y: FloatArray) -> FloatArray:
     return G
 
 
-def _report(Y: FloatArray, names: list[str], rank_tol: float) -> ExcitationReport:
+POOR_TOL = 1e-4
+"""Relative singular value below which an excited direction is poorly identifiable.
+
+A direction excited :math:`10^4` times less than the best one needs about
+:math:`10^8` times the information to converge as far (least squares: the
+error along it decays with its singular value squared).
+"""
+
+
+def _direction(row: FloatArray, names: list[str]) -> str:
+    """A right-singular vector as its dominant terms, e.g. ``"+0.71*m2 -0.71*mx2"``."""
+    order = np.argsort(-np.abs(row))[:4]
+    return " ".join(f"{row[k]:+.2g}*{names[k]}" for k in order if abs(row[k]) > 0.05)
+
+
+def _report(
+    Y: FloatArray, names: list[str], rank_tol: float, poor_tol: float = 0.0
+) -> ExcitationReport:
     _, sv, vt = np.linalg.svd(Y, full_matrices=False)
     dim = Y.shape[1]
     if sv.size == 0 or sv[0] == 0.0:
         return ExcitationReport(np.inf, 0, dim, sv, ["every parameter"])
     rank = int(np.sum(sv > rank_tol * sv[0]))
     condition = float(sv[0] / sv[-1]) if rank == dim else float("inf")
-    unexcited = []
-    for row in vt[rank:]:
-        order = np.argsort(-np.abs(row))[:4]
-        terms = [f"{row[k]:+.2g}*{names[k]}" for k in order if abs(row[k]) > 0.05]
-        unexcited.append(" ".join(terms))
-    return ExcitationReport(condition, rank, dim, sv, unexcited)
+    unexcited = [_direction(row, names) for row in vt[rank:]]
+    poor = [
+        _direction(row, names)
+        for value, row in zip(sv[:rank], vt[:rank], strict=True)
+        if value < poor_tol * sv[0]
+    ]
+    return ExcitationReport(condition, rank, dim, sv, unexcited, poor)
 
 
 def check_excitation(
@@ -180,8 +203,9 @@ def check_excitation(
     samples: int = 200,
     parametrization: Parametrization | None = None,
     rank_tol: float = 1e-9,
+    poor_tol: float = POOR_TOL,
 ) -> ExcitationReport:
-    """Condition of the stacked regressor along ``trajectory``; warn if rank-deficient.
+    """Condition of the stacked regressor along ``trajectory``; warn if poorly excited.
 
     Args:
         robot: The robot.
@@ -190,13 +214,16 @@ def check_excitation(
         samples: Number of equally spaced samples.
         parametrization: Columns; default the robot's base parameters.
         rank_tol: A singular value below ``rank_tol`` times the largest counts as zero.
+        poor_tol: An excited direction whose singular value is below ``poor_tol``
+            times the largest is poorly identifiable (default :data:`POOR_TOL`).
 
     Returns:
         The report.
 
     Warns:
-        ExcitationWarning: The regressor is rank-deficient along the trajectory;
-            the message gives the condition number and the unexcited directions.
+        ExcitationWarning: The regressor is rank-deficient along the trajectory,
+            or some directions are poorly excited; the message gives the
+            condition number and those directions, by parameter name.
     """
     regressor, param = _regressor_tools(robot, parametrization)
     if duration is None:
@@ -204,7 +231,20 @@ def check_excitation(
         duration = period if np.isfinite(period) else 10.0
     duration = positive_scalar(duration, "duration")
     times = np.linspace(0.0, duration, int(samples), endpoint=False)
-    report = _report(_stack(regressor, param, *sample(trajectory, times)), param.names, rank_tol)
+    Y = _stack(regressor, param, *sample(trajectory, times))
+    report = _report(Y, param.names, rank_tol, poor_tol)
+    if report.poorly_excited:
+        values = report.singular_values[: report.rank] / report.singular_values[0]
+        weak = ", ".join(f"{value:.2g}" for value in values[values < poor_tol])
+        warnings.warn(
+            f"the excitation leaves {len(report.poorly_excited)} of {report.dim} parameter"
+            f" directions poorly identifiable (relative singular values {weak}, below"
+            f" {poor_tol:g}; condition number {report.condition:.3g}): their estimates"
+            " converge very slowly whatever the gain; poorly excited: "
+            + "; ".join(report.poorly_excited),
+            ExcitationWarning,
+            stacklevel=2,
+        )
     if report.rank < report.dim:
         sv_min = report.singular_values[-1] / report.singular_values[0]
         warnings.warn(

@@ -18,9 +18,9 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import UnknownRobotError
+from ..validation import closest_names, did_you_mean
 from .robot import Robot
 from .urdf import default_package_dirs
-from .validation import closest_names, did_you_mean
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
-from .validation import closest_names
+from ..validation import closest_names
 
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
 UNSUPPORTED_JOINT_TYPES = ("floating", "planar")
