@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 
+import fracpin
 from _urdf_samples import MASSLESS_LINK_ARM
 from fracpin.robots.catalog import robot_urdf_path
 
@@ -66,7 +67,8 @@ def test_custom_urdf_runs_on_continuous_joints_and_massless_links(arm: str, tmp_
     else:
         urdf = tmp_path / "arm.urdf"
         urdf.write_text(MASSLESS_LINK_ARM)
-    env = dict(os.environ, FRACPIN_EXAMPLE_DURATION="0.3", MPLBACKEND="Agg")
+    source = str(Path(fracpin.__file__).resolve().parents[1])  # the fracpin under test
+    env = dict(os.environ, FRACPIN_EXAMPLE_DURATION="0.3", MPLBACKEND="Agg", PYTHONPATH=source)
     run = subprocess.run(
         [sys.executable, str(EXAMPLES / "custom_urdf.py"), str(urdf)],
         cwd=tmp_path,

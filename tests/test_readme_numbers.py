@@ -112,7 +112,7 @@ def test_a_failing_command_is_named(tmp_path: Path) -> None:
     text = README.replace('print(6 * 7)"', 'import sys; sys.exit(3)"')
     run = _run(_write(tmp_path, text), "--check")
     assert run.returncode == 2
-    assert "README.md:16:" in run.stderr
+    assert "README.md:15:" in run.stderr
     assert "sys.exit(3)" in run.stderr
     assert "status 3" in run.stderr
 

@@ -166,3 +166,23 @@ def test_no_pyplot_state():
     plots.plot_parameters(make_run())
     plots.plot_excitation(make_run())
     assert plt.get_fignums() == before
+
+
+def test_prismatic_joints_are_labelled_in_m_and_n():
+    """With position/effort units in the metadata, a prismatic joint's axes say m and N."""
+    run = make_run()
+    run.metadata.update(position_units=["rad", "m"], effort_units=["N·m", "N"])
+    tracking = visible_axes(plots.plot_tracking(run))
+    torques = visible_axes(plots.plot_torques(run))
+    assert "[rad]" in tracking[0].get_ylabel()
+    assert "[m]" in tracking[1].get_ylabel()
+    assert "[N·m]" in torques[0].get_ylabel()
+    assert torques[1].get_ylabel().endswith("[N]")
+
+
+def test_excitation_of_one_order_has_no_alpha_panel():
+    """One order: the PE axis only (an "α in use" panel would be a flat line)."""
+    (ax,) = visible_axes(plots.plot_excitation(make_run(m=1, alphas=(0.8,))))
+    assert ax.get_yscale() == "log"
+    assert [line.get_label() for line in ax.get_lines()] == ["α = 0.8"]
+    assert ax.get_xlabel() == "time [s]"

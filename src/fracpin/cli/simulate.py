@@ -38,9 +38,10 @@ from ..robots.catalog import load_robot
 from ..robots.robot import Robot
 from ..simulation.simulator import simulate
 from ..studies.conditions import Conditions, prepare_under
-from ..studies.experiment import summarize
+from ..studies.experiment import Experiment, held_out_scoring, held_out_torques, summarize
 from ..validation import closest_names, did_you_mean, positive_scalar
 from ..viz import figures as plots
+from ..viz import run_figures
 
 __all__ = [
     "EXAMPLES",
@@ -51,7 +52,16 @@ __all__ = [
     "write_figures",
 ]
 
-FIGURE_NAMES = ("parameter_error", "parameters", "tracking", "torques", "excitation")
+FIGURE_NAMES = (
+    "parameter_error",
+    "parameters",
+    "tracking",
+    "tracking_error",
+    "convergence",
+    "torques",
+    "prediction",
+    "excitation",
+)
 """The figures of a run (each written as PNG and SVG into ``--out``)."""
 
 EXAMPLES = """examples:
@@ -102,33 +112,52 @@ def resolve_robot(spec: str) -> Robot:
 
 
 def _parameter_error_figure(result: Any, theta_true: np.ndarray) -> Any:
-    from matplotlib.figure import Figure
-
     theta = np.asarray(result.theta, dtype=float)
     err = np.linalg.norm(theta - theta_true, axis=1) / np.linalg.norm(theta_true)
-    fig = Figure(figsize=(7, 3.5), layout="constrained")
-    ax = fig.add_subplot()
+    fig = plots.new_figure(1, height=3.0)
+    ax = fig.subplots()
     ax.semilogy(result.t, np.maximum(err, 1e-16))
     ax.set_xlabel("time [s]")
     ax.set_ylabel(r"$\|\hat\theta - \theta^*\| / \|\theta^*\|$")
-    ax.set_title("Base-parameter error")
     ax.grid(True, which="both", alpha=0.3)
+    fig.suptitle(run_figures.run_title(result, "Base-parameter error"))
     return fig
 
 
-def write_figures(result: Any, theta_true: np.ndarray, out: pathlib.Path) -> list[pathlib.Path]:
-    """Write the run's figures (PNG and SVG) into ``out``; returns their paths."""
-    import matplotlib
+def write_figures(
+    result: Any, setup: Experiment, out: pathlib.Path, window: float | None = None
+) -> list[pathlib.Path]:
+    """Write the run's figures (PNG and SVG, :data:`FIGURE_NAMES`) into ``out``.
 
-    matplotlib.use("Agg")
+    Args:
+        result: The run.
+        setup: Its experiment (plant, truth).
+        out: Output folder.
+        window: Window of the per-parameter statistics [s] (the trajectory's period).
 
+    Returns:
+        The paths written.
+    """
+    theta_true = setup.theta_true
+    theta_final = np.asarray(result.theta[-1], dtype=float)
+    held_out = held_out_torques(setup.plant, theta_final, **held_out_scoring(setup))
     figures = {
         "parameter_error": _parameter_error_figure(result, theta_true),
-        "parameters": plots.plot_parameters(result, theta_true),
-        "tracking": plots.plot_tracking(result),
-        "torques": plots.plot_torques(result),
-        "excitation": plots.plot_excitation(result),
+        "parameters": run_figures.plot_parameter_summary(result, theta_true, window=window),
+        "tracking": run_figures.plot_joint_motion(result),
+        "tracking_error": plots.plot_tracking(
+            result, title=run_figures.run_title(result, "Tracking error q ⊖ q_d")
+        ),
+        "convergence": run_figures.plot_convergence(result),
+        "torques": run_figures.plot_torques_against_limits(result, setup.plant.effort_limits),
+        "prediction": run_figures.plot_prediction(
+            result, held_out.t, held_out.true, held_out.predicted
+        ),
     }
+    if result.pe.shape[1]:
+        figures["excitation"] = plots.plot_excitation(
+            result, title=run_figures.run_title(result, "Excitation")
+        )
     paths: list[pathlib.Path] = []
     for name, fig in figures.items():
         paths += plots.save_figure(fig, out / name, dpi=110)
@@ -403,7 +432,9 @@ def run(args: argparse.Namespace) -> int:
         written = [out / "result.npz"]
         result.save(written[0])
         if not args.no_figures:
-            written += write_figures(result, setup.theta_true, out)
+            period = float(getattr(setup.trajectory, "period", np.inf))
+            window = min(period, 0.5 * duration) if np.isfinite(period) else None
+            written += write_figures(result, setup, out, window)
         write_text(out / "summary.json", json.dumps(summary, indent=2))
         written.append(out / "summary.json")
     except OSError as exc:

@@ -38,7 +38,15 @@ from ..robots.robot import Robot
 from ..trajectories import Cosine, FourierSeries, JointLimits, ManifoldTrajectory, sample
 from ..validation import as_vector, check_choice, check_order, positive_scalar
 
-__all__ = ["Experiment", "damping_gain", "held_out_torque_error", "prepare", "summarize"]
+__all__ = [
+    "Experiment",
+    "HeldOutTorques",
+    "damping_gain",
+    "held_out_torque_error",
+    "held_out_torques",
+    "prepare",
+    "summarize",
+]
 
 
 @dataclass
@@ -251,7 +259,28 @@ def damping_gain(model: Robot, trajectory: Any, bandwidth: float, period: float)
     return bandwidth / max(worst, 1.0) * M0
 
 
-def held_out_torque_error(
+@dataclass(frozen=True)
+class HeldOutTorques:
+    r"""Torques of a held-out motion: the true ones and those an estimate predicts.
+
+    Attributes:
+        t: Sample times ``(N,)`` [s].
+        true: :math:`Y_b\theta^*`, ``(N, nv)`` [N·m or N].
+        predicted: :math:`Y_b\hat\theta`, ``(N, nv)`` [N·m or N].
+    """
+
+    t: np.ndarray
+    true: np.ndarray
+    predicted: np.ndarray
+
+    @property
+    def error(self) -> float:
+        """Relative RMS error of the prediction [-]."""
+        diff = self.predicted - self.true
+        return float(np.sqrt(np.mean(diff**2) / np.mean(self.true**2)))
+
+
+def held_out_torques(
     plant: Robot,
     theta: np.ndarray,
     *,
@@ -262,15 +291,14 @@ def held_out_torque_error(
     seed: int = 1,
     duration: float = 5.0,
     samples: int = 200,
-) -> float:
-    r"""Relative RMS torque error of the estimate on another trajectory.
+) -> HeldOutTorques:
+    r"""The torques of another trajectory, true and predicted by the estimate ``theta``.
 
     The held-out motion is a different seeded Fourier series within the
-    limits (not optimised); the error is
-    :math:`\|\hat\tau - \tau^*\|_{RMS} / \|\tau^*\|_{RMS}` with
-    :math:`\hat\tau = Y\hat\theta + I_a a` (the model's known armature, if
-    any) and :math:`\tau^* = Y^*\theta^*`, each regressor with its own
-    columns (friction and armature included where the parametrization has them).
+    limits (not optimised); the prediction is :math:`\hat\tau = Y\hat\theta + I_a a`
+    (the model's known armature, if any) and the truth
+    :math:`\tau^* = Y^*\theta^*`, each regressor with its own columns (friction
+    and armature included where the parametrization has them).
 
     Args:
         plant: The true robot.
@@ -315,7 +343,18 @@ def held_out_torque_error(
     if known_armature is not None:
         accelerations = np.asarray(sample(traj, t)[2], dtype=float)
         tau_hat = tau_hat + (accelerations * as_vector(known_armature, n, "known_armature")).ravel()
-    return float(np.sqrt(np.mean((tau_hat - tau_true) ** 2) / np.mean(tau_true**2)))
+    return HeldOutTorques(t, tau_true.reshape(len(t), n), tau_hat.reshape(len(t), n))
+
+
+def held_out_torque_error(plant: Robot, theta: np.ndarray, **options: Any) -> float:
+    r"""Relative RMS torque error of the estimate on another trajectory.
+
+    :math:`\|\hat\tau - \tau^*\|_{RMS} / \|\tau^*\|_{RMS}` on the motion of
+    :func:`held_out_torques`, which takes the same keywords (``parametrization``,
+    ``theta_true``, ``true_parametrization``, ``known_armature``, ``seed``,
+    ``duration``, ``samples``).
+    """
+    return held_out_torques(plant, theta, **options).error
 
 
 def held_out_scoring(setup: Experiment) -> dict[str, Any]:

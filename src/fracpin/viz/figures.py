@@ -58,13 +58,15 @@ def _stride(n: int) -> int:
     return max(1, int(np.ceil(n / MAX_POINTS)))
 
 
-def _figure(nrows: int, ncols: int = 1, height: float = 2.4, width: float = 7.5) -> Figure:
+def new_figure(nrows: int, ncols: int = 1, height: float = 2.4, width: float = 7.5) -> Figure:
+    """A figure on the Agg canvas (no pyplot), ``nrows`` axes of ``height`` inches high."""
     fig = Figure(figsize=(width, 0.6 + height * nrows), layout="constrained")
     FigureCanvasAgg(fig)
     return fig
 
 
-def _grid(fig: Figure, count: int) -> list[Axes]:
+def shared_time_axes(fig: Figure, count: int) -> list[Axes]:
+    """``count`` axes sharing the time axis (two columns beyond 4), labelled ``time [s]``."""
     ncols = 1 if count <= 4 else 2
     nrows = int(np.ceil(count / ncols))
     fig.set_size_inches(7.5 if ncols == 1 else 11.0, 0.6 + 2.4 * nrows)
@@ -142,10 +144,10 @@ def plot_parameters(
     if len(labels) != p:
         labels = [f"θ{i + 1}" for i in range(p)]
     unit_list = [units] * p if isinstance(units, str) or units is None else list(units)
-    fig = _figure(1)
+    fig = new_figure(1)
     if len(chosen) > MAX_PARAMETER_AXES and truth is not None:
         return _parameter_errors(fig, runs, truth, chosen, title)
-    axes = _grid(fig, len(chosen))
+    axes = shared_time_axes(fig, len(chosen))
     for ax, i in zip(axes, chosen, strict=True):
         unit = unit_list[i] if i < len(unit_list) else None
         _draw_parameter(ax, runs, i, truth, labels[i], unit)
@@ -209,10 +211,14 @@ def _per_joint(
     nv = first.v.shape[1]
     chosen = _selection(joints, nv, "joint")
     names = first.metadata.get("joint_names") or [f"joint {j + 1}" for j in range(nv)]
-    fig = _figure(1)
-    axes = _grid(fig, len(chosen))
+    key, default = ("effort_units", "N·m") if values == "tau" else ("position_units", "rad")
+    units = list(first.metadata.get(key) or [])
+    if len(units) != nv:
+        units = [default] * nv
+    fig = new_figure(1)
+    axes = shared_time_axes(fig, len(chosen))
     for ax, j in zip(axes, chosen, strict=True):
-        _draw_joint(ax, runs, values, j, f"{names[j]}: {ylabel}", after)
+        _draw_joint(ax, runs, values, j, f"{names[j]}: {ylabel} [{units[j]}]", after)
     if title:
         fig.suptitle(title)
     return fig
@@ -250,7 +256,7 @@ def plot_tracking(
     Returns:
         The figure, one axis per joint, errors in rad (m for prismatic joints).
     """
-    return _per_joint(_runs(result), "e", joints, "error [rad]", title, after)
+    return _per_joint(_runs(result), "e", joints, "error", title, after)
 
 
 def plot_torques(
@@ -266,7 +272,7 @@ def plot_torques(
     Returns:
         The figure, one axis per joint, torques in N·m (N for prismatic joints).
     """
-    return _per_joint(_runs(result), "tau", joints, "torque [N·m]", title)
+    return _per_joint(_runs(result), "tau", joints, "torque", title)
 
 
 def plot_excitation(result: SimulationResult, *, title: str | None = None) -> Figure:
@@ -277,7 +283,8 @@ def plot_excitation(result: SimulationResult, *, title: str | None = None) -> Fi
         title: Figure title.
 
     Returns:
-        The figure: top, the PE measure per order (log scale); bottom, alpha in use.
+        The figure: top, the PE measure per order (log scale); bottom, the
+        order in use (left out when there is one order).
     """
     run = _runs(result)[""] if isinstance(result, SimulationResult) else None
     if run is None:
@@ -295,8 +302,13 @@ def plot_excitation(result: SimulationResult, *, title: str | None = None) -> Fi
     m = run.pe.shape[1]
     if not isinstance(alphas, list) or len(alphas) != m:
         alphas = [None] * m
-    fig = _figure(2, height=2.2)
-    top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=[2, 1])
+    if m == 1:  # one order: no "α in use" panel, the order is in the legend
+        fig = new_figure(1, height=3.0)
+        top = fig.subplots()
+        bottom = None
+    else:
+        fig = new_figure(2, height=2.2)
+        top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=[2, 1])
     step = _stride(run.nsteps)
     t = run.t[::step]
     for k in range(m):
@@ -307,6 +319,11 @@ def plot_excitation(result: SimulationResult, *, title: str | None = None) -> Fi
     top.set_ylabel("PE measure λ_min(∫ WᵀW, forgotten) (SI)")
     top.grid(True, which="both", alpha=0.3)
     _legend(top)
+    if bottom is None:
+        top.set_xlabel("time [s]")
+        if title:
+            fig.suptitle(title)
+        return fig
     bottom.step(run.t, run.alpha, where="post", color="k", lw=1.2)
     bottom.set_ylabel("α in use [-]")
     bottom.set_xlabel("time [s]")
@@ -358,7 +375,7 @@ def plot_comparison(
     if not groups:
         raise ParameterError("panels is empty", name="panels", value=panels, expected="panels")
     rows = 1 if zoom_after is None or quantity == "parameter" else 2
-    fig = _figure(rows, height=3.6 if rows == 1 else 2.8, width=5.5 * len(groups))
+    fig = new_figure(rows, height=3.6 if rows == 1 else 2.8, width=5.5 * len(groups))
     grid = fig.subplots(rows, len(groups), sharey="row" if sharey else False, squeeze=False)
     for column, (panel, runs) in enumerate(groups.items()):
         first = next(iter(runs.values()))
@@ -417,10 +434,12 @@ def save_figure(fig: Figure, path_stem: str | os.PathLike[str], dpi: int = 150) 
 
 
 __all__ = [
+    "new_figure",
     "plot_comparison",
     "plot_excitation",
     "plot_parameters",
     "plot_torques",
     "plot_tracking",
     "save_figure",
+    "shared_time_axes",
 ]
