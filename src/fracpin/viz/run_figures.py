@@ -20,6 +20,7 @@ gain and the seed. Units come from the run's metadata
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -36,7 +37,8 @@ LARGEST = 4
 def run_title(result: SimulationResult, what: str) -> str:
     """``"<what>: ur5, α = 1, least-squares gain, seed 0"`` from the run's metadata."""
     meta = result.metadata or {}
-    controller = meta.get("controller") if isinstance(meta.get("controller"), dict) else {}
+    found = meta.get("controller")
+    controller: dict[str, Any] = found if isinstance(found, dict) else {}
     alphas = meta.get("alphas") or controller.get("alphas") or []
     if isinstance(alphas, list | tuple) and len(alphas) > 1:
         order = "bank α = " + ", ".join(f"{float(a):g}" for a in alphas)
