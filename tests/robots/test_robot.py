@@ -332,14 +332,24 @@ def test_massless_intermediate_link_is_legal():
 
 
 def test_massless_body_needs_all_ten_parameters_zero():
-    """Mass 0 with a non-zero first moment or inertia is still refused, naming the body."""
+    """Mass 0 with other parameters non-zero is refused, and so is a joint carrying no mass."""
+    arm = fp.Robot.from_urdf(MASSLESS_LINK_ARM)
+    slide = arm.joint_names.index("slide")
+    pi = arm.parameters.copy()
+    assert np.all(np.isfinite(arm.with_parameters(pi).parameters))  # massless: accepted
+    pi[10 * slide + 4] = 0.1  # an inertia without mass
+    with pytest.raises(ParameterError, match="mass must be > 0"):
+        arm.with_parameters(pi)
     robot = fp.load_robot("planar_2link")
     pi = robot.parameters.copy()
     pi[10:20] = 0.0
-    assert np.all(np.isfinite(robot.with_parameters(pi).parameters))  # massless: accepted
     pi[14] = 0.1
     with pytest.raises(ParameterError, match="mass must be > 0"):
         robot.with_parameters(pi)
+    with pytest.raises(ParameterError, match="'joint2' carries no mass"):  # M singular
+        robot.with_parameters(np.concatenate([robot.parameters[:10], np.zeros(10)]))
+    with pytest.raises(ParameterError, match="carries no mass"):
+        robot.with_parameters(np.zeros(20))
 
 
 def test_prismatic_degrees_of_freedom_and_units():

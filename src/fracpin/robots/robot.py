@@ -398,9 +398,11 @@ class Robot:
             pi: Standard parameters ``(10*nbodies,)`` (see :attr:`parameters`).
 
         Raises:
-            ParameterError: A body with mass <= 0 or an inertia at its centre
-                of mass that is not positive definite (or breaks the triangle
-                inequality).
+            ParameterError: A joint that carries no mass (a massless body,
+                all 10 parameters 0, is accepted if a body below it has mass),
+                a body with mass <= 0 and other non-zero parameters, or an
+                inertia at its centre of mass that is not positive definite
+                (or breaks the triangle inequality).
         """
         values = as_vector(pi, 10 * self.nbodies, "pi")
         model = self.model.copy()
@@ -410,6 +412,7 @@ class Robot:
             model.inertias[body + 1] = (
                 pin.Inertia.FromDynamicParameters(chunk) if np.any(chunk) else pin.Inertia.Zero()
             )  # FromDynamicParameters divides by the mass
+        _check_moving_mass(model)
         return self._with_model(model)
 
     def with_armature(self, armature: ArrayLike) -> Robot:
@@ -464,6 +467,20 @@ def _vector(value: ArrayLike, size: int, name: str) -> FloatArray:
     ):
         return value
     return as_vector(value, size, name)
+
+
+def _check_moving_mass(model: pin.Model) -> None:
+    """Every joint must carry mass (its body or one below it): else M is singular."""
+    masses = [float(inertia.mass) for inertia in model.inertias]
+    for joint in range(1, model.njoints):
+        if not sum(masses[j] for j in model.subtrees[joint]) > 0.0:
+            raise ParameterError(
+                f"joint {model.names[joint]!r} carries no mass: its body and every body"
+                " below it are massless, so the mass matrix would be singular",
+                name="pi",
+                expected="mass > 0 on or below every joint",
+                body=model.names[joint],
+            )
 
 
 def check_body_parameters(chunk: FloatArray, body: str) -> None:
