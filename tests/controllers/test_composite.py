@@ -83,7 +83,7 @@ def test_default_path_equals_independent_prefiltered_midpoint_law() -> None:
     """Default (prefilter, midpoint): theta_k from expm of the frozen-midpoint law, by hand."""
     robot = fp.load_robot("planar_2link")
     traj = paper_trajectory()
-    ctrl = _paper_controller(robot)
+    ctrl = _paper_controller(robot, gain="constant")  # the paper's P = Gamma, computed below
     run = run_closed_loop(robot, ctrl, traj, 0.2, DT)
     a = math.exp(-paper.LAM_F * DT)
     h = paper.LAM_F * DT  # the prefilter's corner defaults to lam_f

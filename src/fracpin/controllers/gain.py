@@ -206,7 +206,7 @@ class AdaptationGain:
         dt = self.dt
         factor, step, info = lapack.dposv(lhs, grad, lower=0)
         if info != 0:  # numerically singular: fall back on a least-squares solve
-            step = np.linalg.lstsq(lhs, grad, rcond=None)[0]
+            step = _fallback_solve(lhs, grad)
         if self.forgetting > 0.0 and info == 0:
             inverse, _ = lapack.dtrtri(factor, lower=0)
             trace_P = float(np.sum(np.triu(inverse) ** 2))  # tr(P) with P = lhs^-1
@@ -244,8 +244,19 @@ class AdaptationGain:
             S += self._S0
         _, z, info = lapack.dposv(S, W @ x, lower=0)
         if info != 0:
-            z = np.linalg.lstsq(S, W @ x, rcond=None)[0]
+            z = _fallback_solve(S, W @ x)
         return np.asarray(x - G @ z, dtype=float)
+
+
+def _fallback_solve(matrix: FloatArray, rhs: FloatArray) -> FloatArray:
+    """Least-squares solve; NaN (not LinAlgError) when the loop already diverged (non-finite data).
+
+    The controller then reports the divergence with its dt hint
+    (:class:`~fracpin.errors.SimulationDiverged`).
+    """
+    if not (np.all(np.isfinite(matrix)) and np.all(np.isfinite(rhs))):
+        return np.full(np.shape(rhs), np.nan)
+    return np.asarray(np.linalg.lstsq(matrix, rhs, rcond=None)[0], dtype=float)
 
 
 __all__ = ["GAIN_KINDS", "INTEGRATIONS", "AdaptationGain"]
