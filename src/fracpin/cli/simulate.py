@@ -39,7 +39,7 @@ from ..robots.robot import Robot
 from ..simulation.simulator import simulate
 from ..studies.conditions import Conditions, prepare_under
 from ..studies.experiment import Experiment, held_out_scoring, held_out_torques, summarize
-from ..validation import closest_names, did_you_mean, positive_scalar
+from ..validation import closest_names, did_you_mean
 from ..viz import figures as plots
 from ..viz import run_figures
 
