@@ -117,6 +117,14 @@ class IdentificationError(FracpinError, RuntimeError):
     """An identification that cannot be carried out (too little data, solver failure)."""
 
 
+class ExperimentFileError(FracpinError, ValueError):
+    """An experiment file (TOML) with an unknown table or key, or a bad value.
+
+    Attributes usually set: ``key``, ``value``, ``expected``, ``known`` (the known keys),
+    ``path`` or ``source`` (the file and table).
+    """
+
+
 class FracpinWarning(UserWarning):
     """Base of the warnings fracpin emits (missing meshes, poor excitation...)."""
 
@@ -128,6 +136,7 @@ class ExcitationWarning(FracpinWarning):
 __all__ = [
     "DimensionError",
     "ExcitationWarning",
+    "ExperimentFileError",
     "FilterDesignError",
     "FracpinError",
     "FracpinWarning",

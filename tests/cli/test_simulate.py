@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -10,6 +11,7 @@ import pytest
 import fracpin as fp
 from fracpin import cli
 from fracpin.robots.chain import chain_urdf
+from fracpin.studies.experiment_file import read_experiment_file
 
 
 @pytest.fixture(autouse=True)
@@ -97,3 +99,48 @@ def test_simulate_reports_missing_urdf_limits(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "warning:" in err
     assert "velocity: joint_1" in err
+
+
+SIM_FILE = """[experiment]
+trajectory = "paper"
+gain = "constant"
+duration = 0.2
+dt = 1e-3
+Gamma = [1.0, 0.5, 0.5, 0.2]
+"""
+
+
+def test_config_flags_override_and_record_the_experiment(tmp_path: Path) -> None:
+    """Flags override the file; the run records the full experiment and re-runs from it."""
+    file = tmp_path / "e.toml"
+    file.write_text(SIM_FILE)
+    out = tmp_path / "a"
+    args = ["--out", str(out), "--no-figures", "--quiet"]
+    assert (
+        cli.main(["simulate", "--config", str(file), "--alpha", "0.7", "--lam-f", "90", *args]) == 0
+    )
+    recorded = read_experiment_file(out / "experiment.toml").experiment
+    assert (recorded.alpha, recorded.lam_f, recorded.Gamma) == (0.7, 90.0, (1.0, 0.5, 0.5, 0.2))
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["experiment"] == recorded.to_dict()
+    assert {"param_error", "tracking_rms", "held_out_torque"} <= set(summary["window"])
+    first = fp.SimulationResult.load(out / "result.npz")
+    assert first.metadata["experiment"] == recorded.to_dict()
+    again = tmp_path / "b"
+    assert cli.main(["simulate", "--config", str(out / "experiment.toml"), "--out", str(again),
+                     "--no-figures", "--quiet"]) == 0  # fmt: skip
+    np.testing.assert_array_equal(fp.SimulationResult.load(again / "result.npz").theta, first.theta)
+
+
+def test_bad_flag_or_key_exits_2(tmp_path: Path, capsys) -> None:
+    """A bad flag value or file key is a one-line error naming it; no robot nor config is one."""
+    file = tmp_path / "e.toml"
+    file.write_text(SIM_FILE + "lamf = 3.0\n")
+    assert cli.main(["simulate", "--config", str(file)]) == 2
+    assert "unknown key 'lamf'" in capsys.readouterr().err
+    assert cli.main(["simulate", "--robot", "planar_2link", "--Gamma", "1,x"]) == 2
+    assert "--Gamma must be comma-separated numbers" in capsys.readouterr().err
+    assert cli.main(["simulate", "--robot", "planar_2link", "--alpha", "2"]) == 2
+    assert "alpha must be a number in (0, 1]" in capsys.readouterr().err
+    assert cli.main(["simulate"]) == 2
+    assert "give --robot" in capsys.readouterr().err

@@ -34,6 +34,8 @@ COMMANDS: dict[str, str] = {
     "robots": "robots",
     "study": "study",
     "identify": "identify",
+    "sweep": "sweep",
+    "tune": "tune",
 }
 
 EXIT_OK = 0

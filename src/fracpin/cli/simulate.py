@@ -8,14 +8,16 @@ and it adapts the base parameters. The desired motion is, by default, a
 Fourier excitation optimised for the robot's base regressor within its URDF
 limits (:func:`fracpin.identification.excitation.optimize_excitation`).
 
-The set-up and scoring of the run (:func:`~fracpin.studies.experiment.prepare`,
-:func:`~fracpin.studies.experiment.summarize`) live in
-:mod:`fracpin.studies.experiment`; this module parses and prints only.
+The set-up and scoring of the run (:func:`~fracpin.studies.experiment_run.run_experiment`,
+:func:`~fracpin.studies.experiment.summarize`) live in :mod:`fracpin.studies`; the
+flags are those of the experiment file's keys (:mod:`fracpin.cli.experiment_args`);
+this module parses and prints only.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import pathlib
 import sys
@@ -25,14 +27,14 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import FracpinError, FracpinWarning, ParameterError, UnknownRobotError
-from ..files import write_text
-from ..robots.catalog import load_robot
-from ..robots.robot import Robot
-from ..simulation.simulator import simulate
-from ..studies.experiment import prepare, summarize
-from ..validation import positive_scalar
+from ..errors import FracpinError, FracpinWarning, ParameterError
+from ..files import to_jsonable, write_text
+from ..robots.catalog import resolve_robot
+from ..studies.experiment import summarize
+from ..studies.experiment_file import Experiment, read_experiment_file
+from ..studies.experiment_run import run_experiment
 from ..viz import figures as plots
+from .experiment_args import add_experiment_arguments, experiment_from_args
 
 __all__ = [
     "EXAMPLES",
@@ -47,21 +49,8 @@ EXAMPLES = """examples:
   fracpin simulate --robot panda --alphas 1,0.8,0.5 --gain least_squares --out runs/panda
   fracpin simulate --robot my_arm.urdf --trajectory cosine --duration 5 --dt 5e-4
   fracpin simulate --robot planar_2link --alpha 0.7 --model-error 0.3 --seed 3 --quiet
+  fracpin simulate --config examples/tune_paper.toml --duration 10 --alpha 0.5 --out runs/paper
 """
-
-
-def resolve_robot(spec: str) -> Robot:
-    """A robot from a catalog name or a URDF path.
-
-    Raises:
-        UnknownRobotError: Neither a known name nor an existing file.
-    """
-    path = pathlib.Path(spec).expanduser()
-    if path.is_file():
-        return Robot.from_urdf(path)
-    if spec.endswith((".urdf", ".xml")) or "/" in spec:
-        raise UnknownRobotError(f"no such URDF file: {spec}", name=spec, available=[])
-    return load_robot(spec)
 
 
 def _parameter_error_figure(result: Any, theta_true: np.ndarray) -> Any:
@@ -98,22 +87,6 @@ def write_figures(result: Any, theta_true: np.ndarray, out: pathlib.Path) -> lis
     return paths
 
 
-def _parse_alphas(args: argparse.Namespace) -> list[float]:
-    if args.alpha is not None and args.alphas is not None:
-        raise ParameterError("give --alpha or --alphas, not both", name="alphas", value=args.alphas)
-    if args.alphas is not None:
-        try:
-            return [float(a) for a in args.alphas.split(",") if a.strip()]
-        except ValueError as exc:
-            raise ParameterError(
-                f"--alphas must be comma-separated numbers, got {args.alphas!r}",
-                name="alphas",
-                value=args.alphas,
-                expected="e.g. 1,0.8,0.5",
-            ) from exc
-    return [args.alpha if args.alpha is not None else 1.0]
-
-
 def add_parser(subparsers: Any, parent: argparse.ArgumentParser) -> None:
     """Register ``fracpin simulate``."""
     p = subparsers.add_parser(
@@ -127,52 +100,41 @@ def add_parser(subparsers: Any, parent: argparse.ArgumentParser) -> None:
         epilog=EXAMPLES,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("--robot", required=True, help="robot name (see 'fracpin robots') or URDF path")
-    p.add_argument("--duration", type=float, default=20.0, help="simulated time [s] (default 20)")
-    p.add_argument("--alpha", type=float, help="one fractional order in (0, 1] (default 1)")
-    p.add_argument("--alphas", help="a bank of orders, e.g. 1,0.8,0.5 (online selection)")
     p.add_argument(
-        "--gain",
-        choices=["least_squares", "constant"],
-        default="least_squares",
-        help="adaptation gain (default least_squares)",
+        "--config",
+        metavar="FILE",
+        help="experiment file (TOML, its [experiment] table); flags given here override it",
     )
-    p.add_argument(
-        "--trajectory",
-        choices=["fourier", "cosine"],
-        default="fourier",
-        help="desired motion: optimised Fourier excitation (default) or a raised cosine",
-    )
-    p.add_argument("--dt", type=float, default=1e-3, help="control period [s] (default 1e-3)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the model error and excitation")
-    p.add_argument(
-        "--model-error",
-        type=float,
-        default=0.5,
-        help="initial model: inertias scaled by factors in [1-e, 1+e] (default 0.5)",
-    )
+    add_experiment_arguments(p)
     p.add_argument("--out", default="fracpin_simulate", help="output directory")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
 
 
+def _experiment(args: argparse.Namespace) -> Experiment:
+    """The experiment of ``--config`` (or the defaults) with the flags given."""
+    if args.config is None and args.key_robot is None:
+        raise ParameterError(
+            "give --robot NAME_OR_URDF or --config FILE",
+            name="robot",
+            expected="--robot | --config",
+        )
+    base = read_experiment_file(args.config).experiment if args.config else None
+    return experiment_from_args(args, base)
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the simulation; returns the exit code."""
-    duration = positive_scalar(args.duration, "duration")
-    plant = resolve_robot(args.robot)
+    experiment = _experiment(args)
     out = pathlib.Path(args.out)
     say = (lambda *a: None) if args.quiet else print
-    say(f"robot {plant.name}: {plant.nv} joints; preparing the excitation and the controller...")
+    say(f"robot {experiment.robot}: preparing the trajectory and the controller...")
     start = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", FracpinWarning)
-        setup = prepare(
-            plant,
-            alphas=_parse_alphas(args),
-            gain=args.gain,
-            trajectory=args.trajectory,
-            dt=args.dt,
-            seed=args.seed,
-            model_error=args.model_error,
+        done = run_experiment(
+            experiment,
+            progress=False if args.quiet else None,
+            metadata={"command": "fracpin simulate"},
         )
     for warning in caught:  # missing URDF limits, poor excitation: one line each
         if issubclass(warning.category, FracpinWarning):
@@ -181,24 +143,15 @@ def run(args: argparse.Namespace) -> int:
             warnings.showwarning(
                 warning.message, warning.category, warning.filename, warning.lineno
             )
+    setup, result, metrics = done.setup, done.result, done.metrics
     if "condition" in setup.info:
         say(
             f"excitation: condition number {setup.info['initial_condition']:.3g} ->"
             f" {setup.info['condition']:.3g}"
         )
-    result = simulate(
-        setup.model,
-        setup.controller,
-        setup.trajectory,
-        duration=duration,
-        dt=args.dt,
-        plant=setup.plant,
-        q0=setup.q0,
-        progress=False if args.quiet else None,
-        theta_true=setup.theta_true,
-        metadata={"command": "fracpin simulate", **setup.info},
-    )
-    summary = summarize(setup, result, settle=min(2.0, 0.5 * duration))
+    summary = summarize(setup, result, settle=min(2.0, 0.5 * experiment.duration))
+    summary["window"] = dataclasses.asdict(metrics)
+    summary["experiment"] = experiment.to_dict()
     summary["wall_time"] = time.perf_counter() - start
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -206,10 +159,13 @@ def run(args: argparse.Namespace) -> int:
         result.save(written[0])
         if not args.no_figures:
             written += write_figures(result, setup.theta_true, out)
-        write_text(out / "summary.json", json.dumps(summary, indent=2))
-        written.append(out / "summary.json")
+        write_text(out / "summary.json", json.dumps(to_jsonable(summary), indent=2))
+        header = f"The experiment of {out / 'result.npz'}: fracpin simulate --config <this file>"
+        write_text(out / "experiment.toml", experiment.to_toml(header))
+        written += [out / "summary.json", out / "experiment.toml"]
     except OSError as exc:
         raise FracpinError(f"cannot write into {out}: {exc.strerror}", path=str(out)) from exc
+    low, high = metrics.param_error_range
     say(
         f"after {summary['duration']:.3g} s: base-parameter error"
         f" {100 * summary['parameter_error_initial']:.3g}% -> "
@@ -217,6 +173,11 @@ def run(args: argparse.Namespace) -> int:
         f" held-out torque error {100 * summary['held_out_torque_error']:.3g}%,"
         f" tracking RMS after {summary['tracking_rms_after']:.3g} s"
         f" {summary['tracking_rms_max']:.2e} rad (worst joint)"
+    )
+    say(
+        f"over the last trajectory period: parameter error {100 * metrics.param_error:.3g}%"
+        f" (range {100 * low:.3g}-{100 * high:.3g}%), held-out torque error"
+        f" {100 * metrics.held_out_torque:.3g}%, tracking RMS {metrics.tracking_rms:.2e}"
     )
     say("wrote:")
     for path in written:

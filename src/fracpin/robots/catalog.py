@@ -131,4 +131,18 @@ def load_robot(name: str, /, **kwargs: Any) -> Robot:
     return Robot.from_urdf(path, **options)
 
 
-__all__ = ["available_robots", "bundled_robots", "load_robot", "robot_urdf_path"]
+def resolve_robot(spec: str) -> Robot:
+    """A robot from a catalog name or a URDF path.
+
+    Raises:
+        UnknownRobotError: Neither a known name nor an existing file.
+    """
+    path = Path(spec).expanduser()
+    if path.is_file():
+        return Robot.from_urdf(path)
+    if spec.endswith((".urdf", ".xml")) or "/" in spec:
+        raise UnknownRobotError(f"no such URDF file: {spec}", name=spec, available=[])
+    return load_robot(spec)
+
+
+__all__ = ["available_robots", "bundled_robots", "load_robot", "resolve_robot", "robot_urdf_path"]

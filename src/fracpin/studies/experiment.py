@@ -33,8 +33,16 @@ from ..regressors.parametrization import BaseParameters
 from ..robots.robot import Robot
 from ..trajectories import Cosine, FourierSeries, JointLimits, ManifoldTrajectory, sample
 from ..validation import check_choice, check_order, positive_scalar
+from . import paper
 
-__all__ = ["Experiment", "damping_gain", "held_out_torque_error", "prepare", "summarize"]
+__all__ = [
+    "Experiment",
+    "damping_gain",
+    "held_out_torque_error",
+    "held_out_torque_errors",
+    "prepare",
+    "summarize",
+]
 
 
 @dataclass
@@ -50,6 +58,7 @@ class Experiment:
         theta0: Initial estimate (the model's base parameters).
         q0: Initial configuration (the desired one at t = 0).
         info: Excitation condition numbers, gains, seeds (JSON-able).
+        parametrization: The controller's parametrization (None: the base parameters).
     """
 
     plant: Robot
@@ -60,6 +69,7 @@ class Experiment:
     theta0: np.ndarray
     q0: np.ndarray
     info: dict[str, Any] = field(default_factory=dict)
+    parametrization: Any = None
 
 
 def _cosine_trajectory(robot: Robot, frequency: float = 0.5) -> Any:
@@ -89,10 +99,12 @@ def prepare(
     base_frequency: float = 0.2,
     maxiter: int = 30,
     bandwidth: float = 150.0,
-    Lambda: float = 30.0,
-    lam_f: float = 50.0,
+    Lambda: Any = None,
+    lam_f: float | None = None,
     prior: float = 10.0,
-    forgetting: float = 2.0,
+    forgetting: float | None = None,
+    KD: Any = None,
+    Gamma: Any = None,
 ) -> Experiment:
     r"""Build a run: wrong model, excitation, gains and controller.
 
@@ -107,7 +119,10 @@ def prepare(
         plant: The true robot.
         alphas: Fractional orders (one: fixed order; several: a bank); default ``[1.0]``.
         gain: ``"least_squares"`` or ``"constant"``.
-        trajectory: ``"fourier"`` (optimised excitation) or ``"cosine"``.
+        trajectory: ``"fourier"`` (optimised excitation), ``"cosine"``, or ``"paper"``: the
+            paper's case (eq. (29), its parametrization, θ(0) = 0 and, unless given, its
+            gains; ``plant`` must be a planar 2-link arm; ``model_error``, ``seed`` and the
+            excitation's arguments do not apply).
         dt: Control period [s].
         seed: Seed of the model error and of the excitation's start.
         model_error: Half-width of the scaling factors of the wrong model, in [0, 1).
@@ -115,10 +130,13 @@ def prepare(
         base_frequency: Base frequency of the Fourier excitation [Hz].
         maxiter: SLSQP iterations for the excitation.
         bandwidth: :math:`\omega` of :math:`K_D` [1/s].
-        Lambda: :math:`\Lambda` [1/s].
-        lam_f: Filter constant :math:`\lambda_f`.
+        Lambda: :math:`\Lambda` [1/s] (scalar, diagonal or matrix; default 30).
+        lam_f: Filter constant :math:`\lambda_f` (default 50).
         prior: :math:`\rho`, relative spread of the initial estimate (sets :math:`P(0)`).
-        forgetting: Bounded-gain forgetting rate of the least-squares gain [1/s].
+        forgetting: Bounded-gain forgetting rate of the least-squares gain [1/s] (default 2;
+            0 for ``"paper"``).
+        KD: :math:`K_D` (default from ``bandwidth``, :func:`damping_gain`).
+        Gamma: :math:`\Gamma` (default :math:`(\rho\,\theta_0)^2 + 10^{-4}`).
 
     Returns:
         The setup (the controller is ready; call :func:`fracpin.simulate`).
@@ -126,7 +144,10 @@ def prepare(
     orders = [check_order(a) for a in (alphas or [1.0])]
     dt = positive_scalar(dt, "dt")
     check_choice(gain, ("least_squares", "constant"), "gain")
-    check_choice(trajectory, ("fourier", "cosine"), "trajectory")
+    check_choice(trajectory, ("fourier", "cosine", "paper"), "trajectory")
+    if trajectory == "paper":
+        return _paper_setup(plant, orders, gain, dt, Lambda, KD, Gamma, lam_f, forgetting)
+    forgetting = 2.0 if forgetting is None else forgetting
     model = perturbed_robot(plant, spread=model_error, seed=seed)
     info: dict[str, Any] = {"robot": plant.name, "seed": seed, "model_error": model_error}
     if trajectory == "fourier":
@@ -152,8 +173,11 @@ def prepare(
     theta_true = np.asarray(base.from_standard(plant.parameters), dtype=float)
     theta0 = np.asarray(base.from_standard(model.parameters), dtype=float)
     q0 = np.asarray(traj(0.0)[0], dtype=float)
-    KD = damping_gain(model, traj, bandwidth, period=float(getattr(traj, "period", 10.0)))
-    Gamma = (prior * theta0) ** 2 + 1e-4
+    if KD is None:
+        KD = damping_gain(model, traj, bandwidth, period=float(getattr(traj, "period", 10.0)))
+    Gamma = (prior * theta0) ** 2 + 1e-4 if Gamma is None else Gamma
+    Lambda = 30.0 if Lambda is None else Lambda
+    lam_f = 50.0 if lam_f is None else lam_f
     kwargs: dict[str, Any] = {"alpha": orders[0]} if len(orders) == 1 else {"alphas": orders}
     controller = CompositeAdaptiveController(
         model,
@@ -180,7 +204,51 @@ def prepare(
         forgetting=forgetting,
         base_parameters=int(base.dim),
     )
-    return Experiment(plant, model, controller, traj, theta_true, theta0, q0, info)
+    return Experiment(plant, model, controller, traj, theta_true, theta0, q0, info, base)
+
+
+def _paper_setup(
+    plant: Robot,
+    orders: list[float],
+    gain: str,
+    dt: float,
+    Lambda: Any,
+    KD: Any,
+    Gamma: Any,
+    lam_f: float | None,
+    forgetting: float | None,
+) -> Experiment:
+    """The paper's case on ``plant``: eq. (29), its parametrization, θ(0) = 0, its gains."""
+    parametrization = paper.paper_parametrization(plant)
+    theta_true = np.asarray(parametrization.from_standard(plant.parameters), dtype=float)
+    gains: dict[str, Any] = {
+        "Lambda": paper.LAMBDA if Lambda is None else Lambda,
+        "KD": paper.KD if KD is None else KD,
+        "Gamma": paper.GAMMA if Gamma is None else Gamma,
+        "lam_f": paper.LAM_F if lam_f is None else lam_f,
+        "forgetting": 0.0 if forgetting is None else forgetting,
+    }
+    order: dict[str, Any] = {"alpha": orders[0]} if len(orders) == 1 else {"alphas": orders}
+    controller = CompositeAdaptiveController(
+        plant, dt=dt, gain=gain, parametrization=parametrization, theta0=paper.THETA0,
+        theta_true=theta_true, **gains, **order,
+    )  # fmt: skip
+    trajectory = Cosine(paper.TRAJECTORY_AMPLITUDE, paper.TRAJECTORY_FREQUENCY)
+    info: dict[str, Any] = {
+        "robot": plant.name,
+        "trajectory": "paper",
+        "gain": gain,
+        "alphas": orders,
+        "dt": dt,
+        "lam_f": float(controller.lam_f),
+        "forgetting": gains["forgetting"],
+        "parameters": list(paper.THETA_NAMES),
+    }
+    theta0 = np.array(paper.THETA0, dtype=float)
+    q0 = np.array(paper.Q0, dtype=float)
+    return Experiment(
+        plant, plant, controller, trajectory, theta_true, theta0, q0, info, parametrization
+    )
 
 
 def damping_gain(model: Robot, trajectory: Any, bandwidth: float, period: float) -> np.ndarray:
@@ -222,9 +290,27 @@ def held_out_torque_error(
 
     The held-out motion is a different seeded Fourier series within the
     limits (not optimised); the error is
-    :math:`\|Y_b\hat\theta - Y_b\theta^*\|_{RMS} / \|Y_b\theta^*\|_{RMS}`.
-    ``parametrization`` is the one ``theta`` is in (default: the base parameters).
+    :math:`\|Y_b\hat\theta - Y_b\theta^*\|_{RMS} / \|Y_b\theta^*\|_{RMS}`, with the
+    columns of ``parametrization`` (default: the base parameters).
     """
+    thetas = np.asarray(theta, dtype=float)[None, :]
+    errors = held_out_torque_errors(
+        plant, thetas, seed=seed, duration=duration, samples=samples,
+        parametrization=parametrization,
+    )  # fmt: skip
+    return float(errors[0])
+
+
+def held_out_torque_errors(
+    plant: Robot,
+    thetas: np.ndarray,
+    *,
+    seed: int = 1,
+    duration: float = 5.0,
+    samples: int = 200,
+    parametrization: Any = None,
+) -> np.ndarray:
+    """:func:`held_out_torque_error` of every row of ``thetas`` (the regressor built once)."""
     lim = JointLimits.from_robot(plant, lower=-np.pi, upper=np.pi, acceleration=10.0, scale=0.9)
     rng = np.random.default_rng(seed)
     n, harmonics, f0 = int(plant.nv), 3, 0.3
@@ -243,11 +329,12 @@ def held_out_torque_error(
     )
     series = FourierSeries(a / ratio * 0.8, b / ratio * 0.8, f0, at_rest=True, start=start)
     traj = ManifoldTrajectory(series, plant) if plant.nq != plant.nv else series
-    base = BaseParameters(plant) if parametrization is None else parametrization
-    Y = stacked_regressor(plant, traj, t, base)
-    tau_true = Y @ base.from_standard(plant.parameters)
-    tau_hat = Y @ np.asarray(theta, dtype=float)
-    return float(np.sqrt(np.mean((tau_hat - tau_true) ** 2) / np.mean(tau_true**2)))
+    param = BaseParameters(plant) if parametrization is None else parametrization
+    Y = stacked_regressor(plant, traj, t, param)
+    tau_true = Y @ param.from_standard(plant.parameters)
+    tau_hat = Y @ np.asarray(thetas, dtype=float).T
+    mse = np.mean((tau_hat - tau_true[:, None]) ** 2, axis=0)
+    return np.asarray(np.sqrt(mse / np.mean(tau_true**2)), dtype=float)
 
 
 def summarize(setup: Experiment, result: Any, settle: float = 2.0) -> dict[str, Any]:
@@ -269,8 +356,12 @@ def summarize(setup: Experiment, result: Any, settle: float = 2.0) -> dict[str, 
         "duration": float(t[-1]),
         "parameter_error_initial": err0,
         "parameter_error_final": err,
-        "held_out_torque_error": held_out_torque_error(setup.plant, theta),
-        "held_out_torque_error_initial": held_out_torque_error(setup.plant, setup.theta0),
+        "held_out_torque_error": held_out_torque_error(
+            setup.plant, theta, parametrization=setup.parametrization
+        ),
+        "held_out_torque_error_initial": held_out_torque_error(
+            setup.plant, setup.theta0, parametrization=setup.parametrization
+        ),
         "tracking_rms_after": settle,
         "tracking_rms": rms.tolist(),
         "tracking_rms_max": float(np.max(rms)),

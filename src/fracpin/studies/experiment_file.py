@@ -1,0 +1,487 @@
+"""Experiment files: one closed-loop run described in TOML, validated against a schema.
+
+An experiment file has an ``[experiment]`` table (every key optional, with
+the defaults of ``fracpin simulate``), and optionally a ``[sweep]`` table
+(lists of values of experiment keys, run as a cartesian product by
+``fracpin sweep``) and a ``[tune]`` table (a search space over experiment
+keys, for ``fracpin tune``)::
+
+    [experiment]
+    robot = "planar_2link"
+    trajectory = "paper"
+    gain = "constant"
+    duration = 3.0
+    dt = 2e-4
+
+    [sweep]
+    alpha = [1.0, 0.5]
+    seed = [0, 1]
+
+    [tune]
+    Gamma = {scale_low = 1e-3, scale_high = 10.0, log = true, per_element = true}
+
+:class:`Experiment` is the schema: one dataclass field per key, its default,
+its kind (what values are valid) and its help text, from which the command
+line flags of ``fracpin simulate`` are made too. Unknown keys, values of the
+wrong type and values out of range raise :class:`~fracpin.errors.ExperimentFileError`
+naming the key, the value, what would be right and (for an unknown key) every
+known key. :meth:`Experiment.to_toml` writes a complete file that
+:func:`read_experiment_file` reads back to the same experiment.
+
+Example:
+    >>> spec = read_experiment_file("examples/tune_paper.toml")
+    >>> spec.experiment.replace(alpha=0.5).to_toml()
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import pathlib
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from ..errors import ExperimentFileError
+
+__all__ = [
+    "OBJECTIVES",
+    "TRAJECTORIES",
+    "Experiment",
+    "ExperimentFile",
+    "KeySpec",
+    "experiment_keys",
+    "key_spec",
+    "read_experiment_file",
+]
+
+#: Metrics a run reports, usable as tuning objectives (or weighted together).
+OBJECTIVES = ("param_error", "tracking_rms", "held_out_torque")
+
+#: Desired motions: optimised Fourier excitation, raised cosine, the paper's eq. (29).
+TRAJECTORIES = ("fourier", "cosine", "paper")
+
+#: Other spellings accepted for a trajectory, and what they mean.
+TRAJECTORY_ALIASES = {"excitation": "fourier"}
+
+
+@dataclass(frozen=True)
+class KeySpec:
+    """What one experiment key accepts.
+
+    Attributes:
+        name: The key (also the field of :class:`Experiment`).
+        kind: ``"str"``, ``"choice"``, ``"positive"`` (float > 0), ``"fraction"``
+            (float in [0, 1)), ``"count"`` (int >= 1), ``"seed"`` (int >= 0),
+            ``"order"`` (float in (0, 1]), ``"orders"`` (non-empty list of orders),
+            ``"gain"`` (float > 0 or list of floats > 0: a diagonal), ``"rate"`` (float >= 0),
+            ``"objective"``.
+        help: One line for ``--help`` and the documentation, with the unit.
+        choices: The admissible strings of a ``"choice"`` key.
+        vector: Whether the tuner treats it as a vector (scale bounds).
+    """
+
+    name: str
+    kind: str
+    help: str
+    choices: tuple[str, ...] = ()
+
+    @property
+    def vector(self) -> bool:
+        """Whether values may be lists (tuned by scale factors)."""
+        return self.kind in ("gain", "orders")
+
+    @property
+    def numeric(self) -> bool:
+        """Whether a scalar value is a number (tunable between low and high)."""
+        return self.kind in ("positive", "rate", "fraction", "order", "gain")
+
+
+def _key(default: Any, kind: str, help: str, choices: tuple[str, ...] = ()) -> Any:
+    return field(default=default, metadata={"kind": kind, "help": help, "choices": choices})
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """One closed-loop run: robot, motion, controller, gains, seed (the file's ``[experiment]``).
+
+    ``None`` gains mean the case's own: on ``trajectory = "paper"`` the
+    paper's printed values (Λ = 20, K_D = 300, Γ, λ_f = 120), otherwise those
+    of ``fracpin simulate`` (Λ = 30 [1/s], K_D from ``bandwidth``, Γ from
+    ``prior``, λ_f = 50). Build one with :meth:`from_mapping` (validated) or
+    :meth:`replace`; the constructor does not validate.
+    """
+
+    robot: str = _key("planar_2link", "str", "robot name (see 'fracpin robots') or URDF path")
+    trajectory: str = _key(
+        "fourier",
+        "choice",
+        "desired motion: optimised Fourier excitation ('excitation' is the same), a raised"
+        " cosine, or the paper's eq. (29) on its arm with its gains and θ(0) = 0",
+        TRAJECTORIES,
+    )
+    duration: float = _key(20.0, "positive", "simulated time [s]")
+    dt: float = _key(1e-3, "positive", "control period [s]")
+    gain: str = _key(
+        "least_squares",
+        "choice",
+        "adaptation gain: Slotine–Li least squares, or the paper's constant P = Γ",
+        ("least_squares", "constant"),
+    )
+    alpha: float | None = _key(None, "order", "one fractional order in (0, 1] (default 1)")
+    alphas: tuple[float, ...] | None = _key(
+        None,
+        "orders",
+        "a bank of orders, e.g. [1.0, 0.8, 0.5], the order chosen online (default none)",
+    )
+    seed: int = _key(0, "seed", "seed of the model error and of the excitation's start")
+    model_error: float = _key(
+        0.5, "fraction", "the model's inertias scaled by factors in [1-e, 1+e] (not for 'paper')"
+    )
+    harmonics: int = _key(4, "count", "harmonics of the Fourier excitation")
+    base_frequency: float = _key(0.2, "positive", "base frequency of the Fourier excitation [Hz]")
+    maxiter: int = _key(30, "count", "SLSQP iterations of the excitation design")
+    Lambda: float | tuple[float, ...] | None = _key(
+        None,
+        "gain",
+        "sliding-surface gain Λ [1/s]: a number or one per joint (default 30; 'paper': 20)",
+    )
+    KD: float | tuple[float, ...] | None = _key(
+        None,
+        "gain",
+        "damping gain K_D [N·m·s/rad]: a number or one per joint (default from"
+        " bandwidth; 'paper': 300)",
+    )
+    bandwidth: float = _key(150.0, "positive", "largest closed-loop rate of the default K_D [1/s]")
+    Gamma: float | tuple[float, ...] | None = _key(
+        None,
+        "gain",
+        "adaptation gain Γ (P(0) of least squares): a number or one per parameter"
+        " (default from prior; 'paper': the printed Γ)",
+    )
+    lam_f: float | None = _key(
+        None, "positive", "pole λ_f of the filter λ/(s^α + λ) [1/s^α] (default 50; 'paper': 120)"
+    )
+    prior: float = _key(10.0, "positive", "relative spread of θ(0) that sets the default Γ")
+    forgetting: float | None = _key(
+        None, "rate", "bounded-gain forgetting of least squares [1/s] (default 2; 'paper': 0)"
+    )
+    objective: str | tuple[tuple[str, float], ...] = _key(
+        "param_error",
+        "objective",
+        "what 'fracpin tune' minimises: a metric or weights, e.g. {param_error = 1,"
+        " tracking_rms = 10}",
+    )
+
+    @classmethod
+    def from_mapping(cls, values: Mapping[str, Any], source: str = "experiment") -> Experiment:
+        """Validate ``values`` (keys of the schema) into an experiment; missing keys get defaults.
+
+        Args:
+            values: Key -> value, as read from TOML (lists, numbers, strings, tables).
+            source: Where the values come from, for messages (file and table).
+
+        Raises:
+            ExperimentFileError: An unknown key, a value of the wrong type or out of range,
+                or ``alpha`` and ``alphas`` both given.
+        """
+        if not isinstance(values, Mapping):
+            raise ExperimentFileError(
+                f"{source} must be a table of keys, got {type(values).__name__}",
+                source=source,
+                value=values,
+            )
+        checked = {name: check_value(name, value, source) for name, value in values.items()}
+        if checked.get("alpha") is not None and checked.get("alphas") is not None:
+            raise ExperimentFileError(
+                f"{source}: give alpha or alphas, not both", source=source, key="alphas"
+            )
+        trajectory = checked.get("trajectory", "fourier")
+        if trajectory == "paper" and "model_error" in checked:
+            raise ExperimentFileError(
+                f"{source}: model_error does not apply to trajectory = 'paper' (the paper starts"
+                " from θ(0) = 0); remove it or choose another trajectory",
+                source=source,
+                key="model_error",
+            )
+        return cls(**checked)
+
+    def replace(self, **changes: Any) -> Experiment:
+        """A copy with some keys changed, validated (``alpha`` clears ``alphas`` and back)."""
+        values = self.to_dict()
+        if "alpha" in changes:
+            values.pop("alphas", None)
+        if "alphas" in changes:
+            values.pop("alpha", None)
+        if changes.get("trajectory", values.get("trajectory")) == "paper":
+            values.pop("model_error", None)
+        values.update(changes)
+        return Experiment.from_mapping(values, "experiment")
+
+    def to_dict(self) -> dict[str, Any]:
+        """Every key with its value (``None`` left out), JSON- and TOML-ready (lists, tables)."""
+        out: dict[str, Any] = {}
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if value is None or (f.name == "model_error" and self.trajectory == "paper"):
+                continue
+            if f.name == "objective" and not isinstance(value, str):
+                value = dict(value)
+            elif isinstance(value, tuple):
+                value = list(value)
+            out[f.name] = value
+        return out
+
+    def to_toml(self, header: str = "") -> str:
+        """A complete experiment file for this experiment (``[experiment]`` table only).
+
+        Args:
+            header: Comment lines put first (without the ``#``).
+        """
+        lines = [f"# {line}".rstrip() for line in header.splitlines()]
+        lines.append("[experiment]")
+        lines += [f"{name} = {toml_value(value)}" for name, value in self.to_dict().items()]
+        return "\n".join(lines) + "\n"
+
+    @property
+    def orders(self) -> list[float]:
+        """The fractional order(s): ``alphas``, else ``[alpha]``, else ``[1.0]``."""
+        if self.alphas is not None:
+            return list(self.alphas)
+        return [1.0 if self.alpha is None else self.alpha]
+
+    @property
+    def weights(self) -> dict[str, float]:
+        """The objective as metric -> weight."""
+        if isinstance(self.objective, str):
+            return {self.objective: 1.0}
+        return dict(self.objective)
+
+
+def experiment_keys() -> list[KeySpec]:
+    """Every key of ``[experiment]``, in the schema's order."""
+    return [
+        KeySpec(f.name, f.metadata["kind"], f.metadata["help"], f.metadata["choices"])
+        for f in dataclasses.fields(Experiment)
+    ]
+
+
+def key_spec(name: str, source: str = "experiment") -> KeySpec:
+    """The schema entry of ``name``.
+
+    Raises:
+        ExperimentFileError: ``name`` is not a key (the message lists the known keys).
+    """
+    for spec in experiment_keys():
+        if spec.name == name:
+            return spec
+    known = [spec.name for spec in experiment_keys()]
+    raise ExperimentFileError(
+        f"{source}: unknown key {name!r}; the known keys are {', '.join(known)}",
+        source=source,
+        key=name,
+        known=known,
+    )
+
+
+def check_value(name: str, value: Any, source: str = "experiment") -> Any:
+    """Return ``value`` checked (and normalised) for key ``name``.
+
+    Raises:
+        ExperimentFileError: Unknown key, wrong type or out of range.
+    """
+    spec = key_spec(name, source)
+
+    def bad(expected: str) -> ExperimentFileError:
+        return ExperimentFileError(
+            f"{source}: {name} must be {expected}, got {value!r}",
+            source=source,
+            key=name,
+            value=value,
+            expected=expected,
+        )
+
+    kind = spec.kind
+    if kind == "str":
+        if not isinstance(value, str) or not value.strip():
+            raise bad("a non-empty string")
+        return value
+    if kind == "choice":
+        value = TRAJECTORY_ALIASES.get(value, value) if name == "trajectory" else value
+        if not (isinstance(value, str) and value in spec.choices):
+            raise bad("one of " + ", ".join(repr(c) for c in spec.choices))
+        return value
+    if kind in ("count", "seed"):
+        low = 1 if kind == "count" else 0
+        if isinstance(value, bool) or not isinstance(value, int) or value < low:
+            raise bad(f"an integer >= {low}")
+        return int(value)
+    if kind == "positive":
+        return _number(value, bad, "a finite number > 0", lambda x: x > 0)
+    if kind == "rate":
+        return _number(value, bad, "a finite number >= 0", lambda x: x >= 0)
+    if kind == "fraction":
+        return _number(value, bad, "a number in [0, 1)", lambda x: 0 <= x < 1)
+    if kind == "order":
+        return _number(value, bad, "a number in (0, 1]", lambda x: 0 < x <= 1)
+    if kind in ("orders", "gain"):
+        return _vector(value, bad, kind)
+    return _objective(value, bad)
+
+
+def _number(value: Any, bad: Any, expected: str, ok: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise bad(expected)
+    number = float(value)
+    if not (math.isfinite(number) and ok(number)):
+        raise bad(expected)
+    return number
+
+
+def _vector(value: Any, bad: Any, kind: str) -> float | tuple[float, ...]:
+    if kind == "orders":
+        expected = "a non-empty list of numbers in (0, 1]"
+        if not isinstance(value, list | tuple) or not value:
+            raise bad(expected)
+        return tuple(_number(x, bad, expected, lambda x: 0 < x <= 1) for x in value)
+    expected = "a number > 0 or a non-empty list of numbers > 0"
+    if isinstance(value, list | tuple):
+        if not value:
+            raise bad(expected)
+        return tuple(_number(x, bad, expected, lambda x: x > 0) for x in value)
+    return _number(value, bad, expected, lambda x: x > 0)
+
+
+def _objective(value: Any, bad: Any) -> str | tuple[tuple[str, float], ...]:
+    expected = "one of " + ", ".join(repr(m) for m in OBJECTIVES) + " or a table of weights >= 0"
+    if isinstance(value, str):
+        if value not in OBJECTIVES:
+            raise bad(expected)
+        return value
+    if not isinstance(value, Mapping) or not value:
+        raise bad(expected)
+    weights = []
+    for metric, weight in value.items():
+        if metric not in OBJECTIVES:
+            raise bad(expected)
+        weights.append((metric, _number(weight, bad, expected, lambda x: x >= 0)))
+    if not any(w > 0 for _, w in weights):
+        raise bad(expected)
+    return tuple(weights)
+
+
+def toml_value(value: Any) -> str:
+    """Write a value of an experiment key as TOML (string, number, list, inline table)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return json.dumps(value, ensure_ascii=False)
+    if isinstance(value, int | float):
+        return repr(value)
+    if isinstance(value, Mapping):
+        return "{" + ", ".join(f"{k} = {toml_value(v)}" for k, v in value.items()) + "}"
+    return "[" + ", ".join(toml_value(v) for v in value) + "]"
+
+
+@dataclass(frozen=True)
+class ExperimentFile:
+    """An experiment file, read and validated.
+
+    Attributes:
+        experiment: The base experiment (``[experiment]``).
+        sweep: Key -> list of values (``[sweep]``), each value valid for its key.
+        tune: Key -> search range (``[tune]``), raw tables checked by the tuner.
+        path: Where it was read from (``None`` for text).
+    """
+
+    experiment: Experiment
+    sweep: dict[str, list[Any]] = field(default_factory=dict)
+    tune: dict[str, dict[str, Any]] = field(default_factory=dict)
+    path: pathlib.Path | None = None
+
+
+def read_experiment_file(path: str | pathlib.Path) -> ExperimentFile:
+    """Read and validate an experiment file.
+
+    Raises:
+        ExperimentFileError: Not readable, not TOML, an unknown table or key, a bad value.
+    """
+    path = pathlib.Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ExperimentFileError(
+            f"cannot read experiment file {path}: {exc.strerror}", path=str(path)
+        ) from exc
+    except UnicodeDecodeError as exc:
+        raise ExperimentFileError(f"{path} is not UTF-8 text", path=str(path)) from exc
+    return parse_experiment_file(text, str(path), path)
+
+
+def _robot_path(robot: str, folder: pathlib.Path | None) -> str:
+    """A relative URDF path made absolute: against the file's folder, else the working one."""
+    path = pathlib.Path(robot).expanduser()
+    if path.is_absolute() or not (robot.endswith((".urdf", ".xml")) or "/" in robot):
+        return robot
+    for root in ([folder] if folder is not None else []) + [pathlib.Path.cwd()]:
+        if (root / path).is_file():
+            return str((root / path).resolve())
+    return robot
+
+
+def _with_robot_path(values: Any, folder: pathlib.Path | None) -> Any:
+    if isinstance(values, dict) and isinstance(values.get("robot"), str):
+        return {**values, "robot": _robot_path(values["robot"], folder)}
+    return values
+
+
+def parse_experiment_file(
+    text: str, name: str = "<text>", path: pathlib.Path | None = None
+) -> ExperimentFile:
+    """Parse and validate the text of an experiment file (see :func:`read_experiment_file`)."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ExperimentFileError(f"{name} is not valid TOML: {exc}", path=name) from exc
+    tables = ("experiment", "sweep", "tune")
+    for table, content in data.items():
+        if table not in tables:
+            raise ExperimentFileError(
+                f"{name}: unknown table [{table}]; an experiment file has"
+                " [experiment], [sweep] and [tune]",
+                path=name,
+                key=table,
+                known=list(tables),
+            )
+        if not isinstance(content, dict):
+            raise ExperimentFileError(
+                f"{name}: {table} must be a table [{table}], got {content!r}",
+                path=name,
+                key=table,
+            )
+    folder = path.parent if path is not None else None
+    values = _with_robot_path(data.get("experiment", {}), folder)
+    experiment = Experiment.from_mapping(values, f"{name} [experiment]")
+    sweep: dict[str, list[Any]] = {}
+    for key, values in data.get("sweep", {}).items():
+        source = f"{name} [sweep]"
+        key_spec(key, source)
+        if not isinstance(values, list) or not values:
+            raise ExperimentFileError(
+                f"{source}: {key} must be a non-empty list of values, got {values!r}",
+                path=name,
+                key=key,
+                value=values,
+            )
+        sweep[key] = [check_value(key, value, source) for value in values]
+        if key == "robot":
+            sweep[key] = [_robot_path(value, folder) for value in sweep[key]]
+        for value in sweep[key]:  # each combination must be a valid experiment
+            experiment.replace(**{key: value})
+    tune = {}
+    for key, bounds in data.get("tune", {}).items():
+        key_spec(key, f"{name} [tune]")
+        tune[key] = bounds
+    return ExperimentFile(experiment, sweep, tune, path)

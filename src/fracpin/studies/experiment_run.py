@@ -1,0 +1,234 @@
+r"""Running one experiment: its set-up, its closed-loop run, the metrics sweeps and tuners read.
+
+:func:`build_setup` turns an :class:`~fracpin.studies.experiment_file.Experiment`
+into a :class:`~fracpin.studies.experiment.Setup` (through
+:func:`~fracpin.studies.experiment.prepare`, the same set-up as ``fracpin
+simulate``), :func:`run_experiment` simulates it and scores it, and
+:func:`run_record` is the task a Dask worker runs: a plain dictionary in, a
+:class:`RunRecord` out, never an exception (a failed run is a record with
+its error).
+
+The metrics are statistics over the last trajectory period (the estimates
+oscillate at the trajectory's frequency, so one instant misrepresents them):
+
+- ``param_error``: mean of :math:`\|\hat\theta(t) - \theta^*\| / \|\theta^*\|` [-];
+- ``tracking_rms``: RMS of the tracking error of the worst joint [rad or m];
+- ``held_out_torque``: mean relative RMS torque error of :math:`\hat\theta(t)` on a
+  held-out motion (:func:`~fracpin.studies.experiment.held_out_torque_errors`) [-].
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from ..errors import FracpinError
+from ..robots.catalog import resolve_robot
+from ..simulation.result import SimulationResult
+from ..simulation.simulator import simulate
+from .experiment import Setup, held_out_torque_errors, prepare
+from .experiment_file import OBJECTIVES, Experiment
+
+__all__ = [
+    "ExperimentRun",
+    "RunMetrics",
+    "RunRecord",
+    "build_setup",
+    "run_experiment",
+    "run_metrics",
+    "run_record",
+]
+
+#: Held-out torque errors averaged over at most this many instants of the window.
+HELD_OUT_SAMPLES = 20
+
+
+@dataclass(frozen=True)
+class RunMetrics:
+    """Scores of one run, over its last trajectory period.
+
+    Attributes:
+        param_error: Mean relative parameter error over the window [-].
+        param_error_range: Its smallest and largest value over the window [-].
+        tracking_rms: RMS tracking error of the worst joint over the window [rad or m].
+        held_out_torque: Mean relative torque error on a held-out motion [-].
+        window: The window's start and end [s].
+    """
+
+    param_error: float
+    param_error_range: tuple[float, float]
+    tracking_rms: float
+    held_out_torque: float
+    window: tuple[float, float]
+
+    def cost(self, weights: dict[str, float]) -> float:
+        """Weighted sum of the metrics named in ``weights``."""
+        return float(sum(w * getattr(self, metric) for metric, w in weights.items()))
+
+
+@dataclass
+class ExperimentRun:
+    """One experiment, run: its set-up, its result and its metrics."""
+
+    experiment: Experiment
+    setup: Setup
+    result: SimulationResult
+    metrics: RunMetrics
+    wall_s: float
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """What a worker sends back for one run (small: a few numbers and a status).
+
+    Attributes:
+        param_error: See :class:`RunMetrics` (NaN if the run failed).
+        tracking_rms: See :class:`RunMetrics`.
+        held_out_torque: See :class:`RunMetrics`.
+        wall_s: Wall time of the run on its worker [s].
+        status: ``"ok"``, or ``"error: <message>"``.
+    """
+
+    param_error: float
+    tracking_rms: float
+    held_out_torque: float
+    wall_s: float
+    status: str
+
+    @classmethod
+    def failure(cls, message: str, wall_s: float) -> RunRecord:
+        """The record of a run that failed with ``message`` (one line)."""
+        line = " ".join(str(message).split())
+        return cls(math.nan, math.nan, math.nan, wall_s, f"error: {line}")
+
+    def cost(self, weights: dict[str, float]) -> float:
+        """Weighted sum of the metrics (NaN for a failed run)."""
+        if self.status != "ok":
+            return math.nan
+        return float(sum(w * getattr(self, metric) for metric, w in weights.items()))
+
+    def to_dict(self) -> dict[str, Any]:
+        """Field -> value."""
+        return asdict(self)
+
+
+def build_setup(experiment: Experiment) -> Setup:
+    """The plant, model, controller and trajectory of ``experiment``.
+
+    Raises:
+        FracpinError: An unknown robot, a robot the chosen case does not fit, a bad gain.
+    """
+    plant = resolve_robot(experiment.robot)
+    return prepare(
+        plant,
+        alphas=experiment.orders,
+        gain=experiment.gain,
+        trajectory=experiment.trajectory,
+        dt=experiment.dt,
+        seed=experiment.seed,
+        model_error=experiment.model_error,
+        harmonics=experiment.harmonics,
+        base_frequency=experiment.base_frequency,
+        maxiter=experiment.maxiter,
+        bandwidth=experiment.bandwidth,
+        Lambda=experiment.Lambda,
+        KD=experiment.KD,
+        Gamma=experiment.Gamma,
+        lam_f=experiment.lam_f,
+        prior=experiment.prior,
+        forgetting=experiment.forgetting,
+    )
+
+
+def run_experiment(
+    experiment: Experiment, progress: Any = False, metadata: dict[str, Any] | None = None
+) -> ExperimentRun:
+    """Set up, simulate and score ``experiment``; the result records the experiment.
+
+    Args:
+        experiment: What to run.
+        progress: Passed to :func:`~fracpin.simulation.simulator.simulate`.
+        metadata: Extra metadata of the result.
+
+    Raises:
+        FracpinError: A bad set-up, or :class:`~fracpin.errors.SimulationDiverged`.
+    """
+    start = time.perf_counter()
+    setup = build_setup(experiment)
+    result = simulate(
+        setup.model,
+        setup.controller,
+        setup.trajectory,
+        duration=experiment.duration,
+        dt=experiment.dt,
+        plant=setup.plant,
+        q0=setup.q0,
+        progress=progress,
+        theta_true=setup.theta_true,
+        metadata={**setup.info, **(metadata or {}), "experiment": experiment.to_dict()},
+    )
+    metrics = run_metrics(setup, result)
+    return ExperimentRun(experiment, setup, result, metrics, time.perf_counter() - start)
+
+
+def _window(setup: Setup, t: np.ndarray) -> np.ndarray:
+    """Mask of the last trajectory period (the whole run if it is shorter or aperiodic)."""
+    period = float(getattr(setup.trajectory, "period", math.inf))
+    end = float(t[-1])
+    if not math.isfinite(period) or period >= end:
+        return np.ones(t.shape, dtype=bool)
+    return t >= end - period
+
+
+def run_metrics(setup: Setup, result: SimulationResult) -> RunMetrics:
+    """Statistics of ``result`` over its last trajectory period (see the module)."""
+    t = np.asarray(result.t, dtype=float)
+    mask = _window(setup, t)
+    theta = np.asarray(result.theta, dtype=float)[mask]
+    truth = np.asarray(setup.theta_true, dtype=float)
+    rel = np.linalg.norm(theta - truth, axis=1) / np.linalg.norm(truth)
+    q, q_d = np.asarray(result.q)[mask], np.asarray(result.q_d)[mask]
+    err = np.array([setup.plant.difference(b, a) for a, b in zip(q, q_d, strict=True)])
+    rms = float(np.max(np.sqrt(np.mean(err**2, axis=0))))
+    picks = np.unique(np.linspace(0, len(theta) - 1, HELD_OUT_SAMPLES).round().astype(int))
+    torque = held_out_torque_errors(
+        setup.plant, theta[picks], parametrization=setup.parametrization
+    )
+    return RunMetrics(
+        param_error=float(np.mean(rel)),
+        param_error_range=(float(np.min(rel)), float(np.max(rel))),
+        tracking_rms=rms,
+        held_out_torque=float(np.mean(torque)),
+        window=(float(t[mask][0]), float(t[mask][-1])),
+    )
+
+
+def run_record(values: dict[str, Any]) -> RunRecord:
+    """Run the experiment ``values`` (keys of the schema) and return its record; never raises.
+
+    This is the task sent to Dask workers. Any failure (a bad experiment, a
+    diverged run, an unexpected error) becomes a record with status
+    ``"error: <message>"`` and NaN metrics.
+    """
+    start = time.perf_counter()
+    try:
+        experiment = Experiment.from_mapping(values)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            run = run_experiment(experiment)
+    except FracpinError as exc:
+        return RunRecord.failure(str(exc), time.perf_counter() - start)
+    except Exception as exc:  # a row, not a crash of the whole sweep
+        return RunRecord.failure(f"{type(exc).__name__}: {exc}", time.perf_counter() - start)
+    m = run.metrics
+    return RunRecord(m.param_error, m.tracking_rms, m.held_out_torque, run.wall_s, "ok")
+
+
+def metric_names() -> tuple[str, ...]:
+    """The metrics of a record, in column order."""
+    return OBJECTIVES
