@@ -139,7 +139,7 @@ _EXPORTS: dict[str, str] = {
     "JointLog": "identification.log",
     "controller_start": "identification.handoff",
     # experiments, sweeps and tuning
-    "Experiment": "studies.experiment_file",
+    "ExperimentConfig": "studies.experiment_file",
     "read_experiment_file": "studies.experiment_file",
     "run_experiment": "studies.experiment_run",
     "open_engine": "studies.engine",
@@ -171,7 +171,7 @@ __all__ = [
     "ComputedTorqueController",
     "DimensionError",
     "ExcitationWarning",
-    "Experiment",
+    "ExperimentConfig",
     "ExperimentFileError",
     "FilterBank",
     "FilterDesignError",

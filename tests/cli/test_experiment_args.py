@@ -8,7 +8,7 @@ import pytest
 
 from fracpin.cli.experiment_args import add_experiment_arguments, experiment_from_args, flag_of
 from fracpin.errors import ExperimentFileError
-from fracpin.studies.experiment_file import Experiment, experiment_keys
+from fracpin.studies.experiment_file import ExperimentConfig, experiment_keys
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -35,7 +35,7 @@ def test_flags_parse_into_an_experiment() -> None:
     assert (e.alphas, e.Gamma, e.KD, e.seed, e.trajectory) == (
         (1.0, 0.8, 0.5), 2.0, (300.0, 100.0), 4, "fourier"
     )  # fmt: skip
-    base = Experiment.from_mapping({"robot": "ur5", "alpha": 0.5, "duration": 3.0})
+    base = ExperimentConfig.from_mapping({"robot": "ur5", "alpha": 0.5, "duration": 3.0})
     e = experiment_from_args(_parser().parse_args(["--duration", "1.5"]), base)
     assert (e.robot, e.alpha, e.duration) == ("ur5", 0.5, 1.5)
     assert experiment_from_args(_parser().parse_args([]), base) == base

@@ -9,7 +9,7 @@ import pytest
 
 from fracpin.errors import ExperimentFileError
 from fracpin.studies.experiment_file import (
-    Experiment,
+    ExperimentConfig,
     experiment_keys,
     parse_experiment_file,
     read_experiment_file,
@@ -65,7 +65,7 @@ def test_bad_values_are_named(line: str, key: str, expected: str) -> None:
 def test_empty_file_gives_the_defaults_of_simulate() -> None:
     """Every key is optional: an empty file is the default experiment (simulate's defaults)."""
     spec = parse_experiment_file("")
-    assert spec.experiment == Experiment()
+    assert spec.experiment == ExperimentConfig()
     e = spec.experiment
     assert (e.trajectory, e.gain, e.duration, e.dt, e.seed, e.model_error) == (
         "fourier", "least_squares", 20.0, 1e-3, 0, 0.5
@@ -96,7 +96,7 @@ def test_file_structure_errors() -> None:
 
 def test_to_toml_round_trip(tmp_path: Path) -> None:
     """Writing an experiment and reading it back gives the same experiment, every key set."""
-    e = Experiment.from_mapping(
+    e = ExperimentConfig.from_mapping(
         {"robot": "ur5", "alphas": [1.0, 0.8, 0.5], "Gamma": [1.0, 2e-4, 3.5], "Lambda": 20.0,
          "KD": [300.0, 100.0], "lam_f": 120.0, "seed": 3, "forgetting": 0.0,
          "objective": {"param_error": 1.0, "tracking_rms": 10.0}, "trajectory": "excitation"}
@@ -106,17 +106,17 @@ def test_to_toml_round_trip(tmp_path: Path) -> None:
     path.write_text(e.to_toml("a header\nsecond line"))
     back = read_experiment_file(path).experiment
     assert back == e
-    assert set(back.to_dict()) == {f.name for f in dataclasses.fields(Experiment)} - {"alpha"}
+    assert set(back.to_dict()) == {f.name for f in dataclasses.fields(ExperimentConfig)} - {"alpha"}
 
 
 def test_replace_validates_and_switches_alpha_alphas() -> None:
     """replace() checks the new values; alpha replaces alphas and back."""
-    e = Experiment.from_mapping({"alphas": [1.0, 0.5]})
+    e = ExperimentConfig.from_mapping({"alphas": [1.0, 0.5]})
     assert e.replace(alpha=0.7).orders == [0.7]
     assert e.replace(alpha=0.7).replace(alphas=[0.9, 0.3]).orders == [0.9, 0.3]
     with pytest.raises(ExperimentFileError, match="dt must be"):
         e.replace(dt=0.0)
-    assert Experiment.from_mapping({"model_error": 0.1}).replace(trajectory="paper").trajectory == (
+    assert ExperimentConfig.from_mapping({"model_error": 0.1}).replace(trajectory="paper").trajectory == (
         "paper"
     )
 

@@ -10,7 +10,7 @@ import pytest
 from fracpin import paper
 from fracpin.studies.case_run import CaseRun, run_one
 from fracpin.studies.experiment import held_out_torque_error, held_out_torque_errors
-from fracpin.studies.experiment_file import Experiment
+from fracpin.studies.experiment_file import ExperimentConfig
 from fracpin.studies.experiment_run import RunRecord, build_setup, run_experiment, run_record
 
 PAPER = {"trajectory": "paper", "gain": "constant", "duration": 0.3, "dt": 2e-4}
@@ -18,24 +18,24 @@ PAPER = {"trajectory": "paper", "gain": "constant", "duration": 0.3, "dt": 2e-4}
 
 def test_paper_experiment_is_the_case_study_run() -> None:
     """Trajectory = 'paper' runs exactly the case study's configuration (same estimates)."""
-    run = run_experiment(Experiment.from_mapping({**PAPER, "alpha": 0.7}))
+    run = run_experiment(ExperimentConfig.from_mapping({**PAPER, "alpha": 0.7}))
     reference = run_one(CaseRun((0.7,), "constant"), duration=0.3, dt=2e-4, progress=False)
     np.testing.assert_array_equal(run.result.theta, reference.theta)
     np.testing.assert_allclose(run.setup.theta_true, paper.THETA_STAR, rtol=1e-14)
     assert (
         run.result.metadata["experiment"]
-        == Experiment.from_mapping({**PAPER, "alpha": 0.7}).to_dict()
+        == ExperimentConfig.from_mapping({**PAPER, "alpha": 0.7}).to_dict()
     )
 
 
 def test_gains_override_the_case_defaults() -> None:
     """Explicit Λ, K_D, Γ and λ_f reach the controller; left out, the paper's are used."""
-    setup = build_setup(Experiment.from_mapping(PAPER))
+    setup = build_setup(ExperimentConfig.from_mapping(PAPER))
     np.testing.assert_array_equal(setup.controller.Gamma, paper.GAMMA)
     np.testing.assert_array_equal(setup.controller.KD, paper.KD)
     assert setup.controller.lam_f == paper.LAM_F
     setup = build_setup(
-        Experiment.from_mapping({**PAPER, "Gamma": [1.0, 2.0, 3.0, 4.0], "KD": 100.0,
+        ExperimentConfig.from_mapping({**PAPER, "Gamma": [1.0, 2.0, 3.0, 4.0], "KD": 100.0,
                                  "Lambda": [5.0, 6.0], "lam_f": 60.0})
     )  # fmt: skip
     np.testing.assert_array_equal(setup.controller.Gamma, np.diag([1.0, 2.0, 3.0, 4.0]))
@@ -46,7 +46,7 @@ def test_gains_override_the_case_defaults() -> None:
 
 def test_metrics_are_last_period_statistics() -> None:
     """param_error is the mean of |θ̂ - θ*|/|θ*| over the last period; its range brackets it."""
-    experiment = Experiment.from_mapping({**PAPER, "duration": 1.5, "dt": 1e-3})
+    experiment = ExperimentConfig.from_mapping({**PAPER, "duration": 1.5, "dt": 1e-3})
     run = run_experiment(experiment)
     t = run.result.t
     last = t >= t[-1] - 1.0  # the paper's trajectory has a period of 1 s
@@ -64,7 +64,7 @@ def test_metrics_are_last_period_statistics() -> None:
 
 def test_held_out_torque_errors_rows_and_truth() -> None:
     """The batched held-out error equals the single one row by row and is 0 at θ*."""
-    setup = build_setup(Experiment.from_mapping(PAPER))
+    setup = build_setup(ExperimentConfig.from_mapping(PAPER))
     rng = np.random.default_rng(0)
     thetas = paper.THETA_STAR * (1 + 0.3 * rng.standard_normal((3, 4)))
     thetas = np.vstack([thetas, paper.THETA_STAR])
@@ -93,7 +93,7 @@ def test_run_record_ok_matches_run_experiment() -> None:
     """The worker's record carries the metrics of the same experiment run in-process."""
     values = {**PAPER, "duration": 0.2}
     record = run_record(values)
-    run = run_experiment(Experiment.from_mapping(values))
+    run = run_experiment(ExperimentConfig.from_mapping(values))
     assert record.status == "ok"
     assert record.param_error == run.metrics.param_error
     assert record.tracking_rms == run.metrics.tracking_rms

@@ -7,10 +7,10 @@ import pytest
 
 from fracpin import paper
 from fracpin.errors import ExperimentFileError
-from fracpin.studies.experiment_file import Experiment
+from fracpin.studies.experiment_file import ExperimentConfig
 from fracpin.studies.search_space import Dimension, SearchSpace
 
-BASE = Experiment.from_mapping({"trajectory": "paper", "gain": "constant"})
+BASE = ExperimentConfig.from_mapping({"trajectory": "paper", "gain": "constant"})
 OWN = {"Gamma": np.diag(paper.GAMMA), "Lambda": paper.LAMBDA, "KD": paper.KD, "lam_f": 120.0}
 
 

@@ -13,7 +13,7 @@ import dataclasses
 from typing import Any
 
 from ..errors import ExperimentFileError
-from ..studies.experiment_file import Experiment, KeySpec, experiment_keys
+from ..studies.experiment_file import ExperimentConfig, KeySpec, experiment_keys
 
 __all__ = ["add_experiment_arguments", "experiment_from_args", "flag_of", "parse_flag_value"]
 
@@ -38,7 +38,7 @@ def flag_of(name: str) -> str:
 
 
 def _defaults() -> dict[str, Any]:
-    return {f.name: f.default for f in dataclasses.fields(Experiment)}
+    return {f.name: f.default for f in dataclasses.fields(ExperimentConfig)}
 
 
 def add_experiment_arguments(parser: argparse.ArgumentParser) -> None:
@@ -86,7 +86,7 @@ def parse_flag_value(spec: KeySpec, text: str) -> Any:
         ) from exc
 
 
-def experiment_from_args(args: argparse.Namespace, base: Experiment | None = None) -> Experiment:
+def experiment_from_args(args: argparse.Namespace, base: ExperimentConfig | None = None) -> ExperimentConfig:
     """The experiment of ``base`` (or the defaults) with the flags given on the command line.
 
     Raises:
@@ -98,5 +98,5 @@ def experiment_from_args(args: argparse.Namespace, base: Experiment | None = Non
         if text is not None:
             changes[spec.name] = parse_flag_value(spec, text)
     if base is None:
-        return Experiment.from_mapping(changes, "command line")
+        return ExperimentConfig.from_mapping(changes, "command line")
     return base.replace(**changes) if changes else base

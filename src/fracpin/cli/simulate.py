@@ -31,7 +31,7 @@ from ..errors import FracpinError, FracpinWarning, ParameterError
 from ..files import to_jsonable, write_text
 from ..robots.catalog import resolve_robot
 from ..studies.experiment import summarize
-from ..studies.experiment_file import Experiment, read_experiment_file
+from ..studies.experiment_file import ExperimentConfig, read_experiment_file
 from ..studies.experiment_run import run_experiment
 from ..viz import figures as plots
 from .experiment_args import add_experiment_arguments, experiment_from_args
@@ -110,7 +110,7 @@ def add_parser(subparsers: Any, parent: argparse.ArgumentParser) -> None:
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
 
 
-def _experiment(args: argparse.Namespace) -> Experiment:
+def _experiment(args: argparse.Namespace) -> ExperimentConfig:
     """The experiment of ``--config`` (or the defaults) with the flags given."""
     if args.config is None and args.key_robot is None:
         raise ParameterError(

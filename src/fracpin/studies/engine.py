@@ -174,7 +174,7 @@ def run_batch(
 
     Args:
         engine: From :func:`open_engine`.
-        payloads: Experiments as dictionaries (:meth:`Experiment.to_dict`).
+        payloads: Experiments as dictionaries (:meth:`ExperimentConfig.to_dict`).
         on_record: Called with (index in ``payloads``, record) for every finished run,
             in completion order; a task that the engine itself lost (a worker that
             died) comes back as a record with an ``error`` status.

@@ -1,4 +1,4 @@
-"""Experiment files: one closed-loop run described in TOML, validated against a schema.
+"""ExperimentConfig files: one closed-loop run described in TOML, validated against a schema.
 
 An experiment file has an ``[experiment]`` table (every key optional, with
 the defaults of ``fracpin simulate``), and optionally a ``[sweep]`` table
@@ -20,12 +20,12 @@ keys, for ``fracpin tune``)::
     [tune]
     Gamma = {scale_low = 1e-3, scale_high = 10.0, log = true, per_element = true}
 
-:class:`Experiment` is the schema: one dataclass field per key, its default,
+:class:`ExperimentConfig` is the schema: one dataclass field per key, its default,
 its kind (what values are valid) and its help text, from which the command
 line flags of ``fracpin simulate`` are made too. Unknown keys, values of the
 wrong type and values out of range raise :class:`~fracpin.errors.ExperimentFileError`
 naming the key, the value, what would be right and (for an unknown key) every
-known key. :meth:`Experiment.to_toml` writes a complete file that
+known key. :meth:`ExperimentConfig.to_toml` writes a complete file that
 :func:`read_experiment_file` reads back to the same experiment.
 
 Example:
@@ -49,7 +49,7 @@ from ..errors import ExperimentFileError
 __all__ = [
     "OBJECTIVES",
     "TRAJECTORIES",
-    "Experiment",
+    "ExperimentConfig",
     "ExperimentFile",
     "KeySpec",
     "experiment_keys",
@@ -72,7 +72,7 @@ class KeySpec:
     """What one experiment key accepts.
 
     Attributes:
-        name: The key (also the field of :class:`Experiment`).
+        name: The key (also the field of :class:`ExperimentConfig`).
         kind: ``"str"``, ``"choice"``, ``"positive"`` (float > 0), ``"fraction"``
             (float in [0, 1)), ``"count"`` (int >= 1), ``"seed"`` (int >= 0),
             ``"order"`` (float in (0, 1]), ``"orders"`` (non-empty list of orders),
@@ -104,7 +104,7 @@ def _key(default: Any, kind: str, help: str, choices: tuple[str, ...] = ()) -> A
 
 
 @dataclass(frozen=True)
-class Experiment:
+class ExperimentConfig:
     """One closed-loop run: robot, motion, controller, gains, seed (the file's ``[experiment]``).
 
     ``None`` gains mean the case's own: on ``trajectory = "paper"`` the
@@ -176,7 +176,7 @@ class Experiment:
     )
 
     @classmethod
-    def from_mapping(cls, values: Mapping[str, Any], source: str = "experiment") -> Experiment:
+    def from_mapping(cls, values: Mapping[str, Any], source: str = "experiment") -> ExperimentConfig:
         """Validate ``values`` (keys of the schema) into an experiment; missing keys get defaults.
 
         Args:
@@ -208,7 +208,7 @@ class Experiment:
             )
         return cls(**checked)
 
-    def replace(self, **changes: Any) -> Experiment:
+    def replace(self, **changes: Any) -> ExperimentConfig:
         """A copy with some keys changed, validated (``alpha`` clears ``alphas`` and back)."""
         values = self.to_dict()
         if "alpha" in changes:
@@ -218,7 +218,7 @@ class Experiment:
         if changes.get("trajectory", values.get("trajectory")) == "paper":
             values.pop("model_error", None)
         values.update(changes)
-        return Experiment.from_mapping(values, "experiment")
+        return ExperimentConfig.from_mapping(values, "experiment")
 
     def to_dict(self) -> dict[str, Any]:
         """Every key with its value (``None`` left out), JSON- and TOML-ready (lists, tables)."""
@@ -264,7 +264,7 @@ def experiment_keys() -> list[KeySpec]:
     """Every key of ``[experiment]``, in the schema's order."""
     return [
         KeySpec(f.name, f.metadata["kind"], f.metadata["help"], f.metadata["choices"])
-        for f in dataclasses.fields(Experiment)
+        for f in dataclasses.fields(ExperimentConfig)
     ]
 
 
@@ -396,7 +396,7 @@ class ExperimentFile:
         path: Where it was read from (``None`` for text).
     """
 
-    experiment: Experiment
+    experiment: ExperimentConfig
     sweep: dict[str, list[Any]] = field(default_factory=dict)
     tune: dict[str, dict[str, Any]] = field(default_factory=dict)
     path: pathlib.Path | None = None
@@ -463,7 +463,7 @@ def parse_experiment_file(
             )
     folder = path.parent if path is not None else None
     values = _with_robot_path(data.get("experiment", {}), folder)
-    experiment = Experiment.from_mapping(values, f"{name} [experiment]")
+    experiment = ExperimentConfig.from_mapping(values, f"{name} [experiment]")
     sweep: dict[str, list[Any]] = {}
     for key, values in data.get("sweep", {}).items():
         source = f"{name} [sweep]"

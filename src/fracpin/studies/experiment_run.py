@@ -1,7 +1,7 @@
 r"""Running one experiment: its set-up, its closed-loop run, the metrics sweeps and tuners read.
 
-:func:`build_setup` turns an :class:`~fracpin.studies.experiment_file.Experiment`
-into a :class:`~fracpin.studies.experiment.Setup` (through
+:func:`build_setup` turns an :class:`~fracpin.studies.experiment_file.ExperimentConfig`
+into a :class:`~fracpin.studies.experiment.Experiment` (through
 :func:`~fracpin.studies.experiment.prepare`, the same set-up as ``fracpin
 simulate``), :func:`run_experiment` simulates it and scores it, and
 :func:`run_record` is the task a Dask worker runs: a plain dictionary in, a
@@ -31,8 +31,8 @@ from ..errors import FracpinError
 from ..robots.catalog import resolve_robot
 from ..simulation.result import SimulationResult
 from ..simulation.simulator import simulate
-from .experiment import Setup, held_out_torque_errors, prepare
-from .experiment_file import OBJECTIVES, Experiment
+from .experiment import Experiment, held_out_torque_errors, prepare
+from .experiment_file import OBJECTIVES, ExperimentConfig
 
 __all__ = [
     "ExperimentRun",
@@ -75,8 +75,8 @@ class RunMetrics:
 class ExperimentRun:
     """One experiment, run: its set-up, its result and its metrics."""
 
-    experiment: Experiment
-    setup: Setup
+    experiment: ExperimentConfig
+    setup: Experiment
     result: SimulationResult
     metrics: RunMetrics
     wall_s: float
@@ -117,7 +117,7 @@ class RunRecord:
         return asdict(self)
 
 
-def build_setup(experiment: Experiment) -> Setup:
+def build_setup(experiment: ExperimentConfig) -> Experiment:
     """The plant, model, controller and trajectory of ``experiment``.
 
     Raises:
@@ -146,7 +146,7 @@ def build_setup(experiment: Experiment) -> Setup:
 
 
 def run_experiment(
-    experiment: Experiment, progress: Any = False, metadata: dict[str, Any] | None = None
+    experiment: ExperimentConfig, progress: Any = False, metadata: dict[str, Any] | None = None
 ) -> ExperimentRun:
     """Set up, simulate and score ``experiment``; the result records the experiment.
 
@@ -176,7 +176,7 @@ def run_experiment(
     return ExperimentRun(experiment, setup, result, metrics, time.perf_counter() - start)
 
 
-def _window(setup: Setup, t: np.ndarray) -> np.ndarray:
+def _window(setup: Experiment, t: np.ndarray) -> np.ndarray:
     """Mask of the last trajectory period (the whole run if it is shorter or aperiodic)."""
     period = float(getattr(setup.trajectory, "period", math.inf))
     end = float(t[-1])
@@ -185,7 +185,7 @@ def _window(setup: Setup, t: np.ndarray) -> np.ndarray:
     return t >= end - period
 
 
-def run_metrics(setup: Setup, result: SimulationResult) -> RunMetrics:
+def run_metrics(setup: Experiment, result: SimulationResult) -> RunMetrics:
     """Statistics of ``result`` over its last trajectory period (see the module)."""
     t = np.asarray(result.t, dtype=float)
     mask = _window(setup, t)
@@ -217,7 +217,7 @@ def run_record(values: dict[str, Any]) -> RunRecord:
     """
     start = time.perf_counter()
     try:
-        experiment = Experiment.from_mapping(values)
+        experiment = ExperimentConfig.from_mapping(values)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             run = run_experiment(experiment)

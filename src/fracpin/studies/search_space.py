@@ -25,7 +25,7 @@ import numpy as np
 
 from ..errors import ExperimentFileError
 from ..types import FloatArray
-from .experiment_file import Experiment, check_value, key_spec
+from .experiment_file import ExperimentConfig, check_value, key_spec
 
 __all__ = ["Dimension", "SearchSpace"]
 
@@ -38,7 +38,7 @@ class Dimension:
     """One coordinate of the search.
 
     Attributes:
-        key: Experiment key.
+        key: ExperimentConfig key.
         element: Element index of a per-element scale, else None.
         low: Lower bound (of the value, or of the scale factor).
         high: Upper bound.
@@ -93,7 +93,7 @@ class SearchSpace:
     def __init__(
         self,
         tables: Mapping[str, Any],
-        base: Experiment,
+        base: ExperimentConfig,
         own: Mapping[str, Any] | None = None,
     ) -> None:
         if not tables:
@@ -228,7 +228,7 @@ class SearchSpace:
         return values, coordinates
 
     def values(self, u: FloatArray) -> dict[str, Any]:
-        """Experiment key -> tuned value at unit coordinates ``u``."""
+        """ExperimentConfig key -> tuned value at unit coordinates ``u``."""
         out: dict[str, Any] = {}
         factors: dict[str, np.ndarray] = {}
         for d, ui in zip(self.dims, np.asarray(u, dtype=float), strict=True):
@@ -251,7 +251,7 @@ class SearchSpace:
         """Coordinate name -> value or factor at ``u`` (the columns of ``trials.csv``)."""
         return {d.name: d.value(ui) for d, ui in zip(self.dims, np.asarray(u), strict=True)}
 
-    def experiment(self, u: FloatArray) -> Experiment:
+    def experiment(self, u: FloatArray) -> ExperimentConfig:
         """The base experiment with the values at ``u``."""
         return self.base.replace(**self.values(u))
 

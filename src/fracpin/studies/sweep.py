@@ -34,7 +34,7 @@ from typing import Any
 from ..errors import ExperimentFileError
 from ..files import to_jsonable, write_json, write_text
 from .engine import Engine, RunProgress, run_batch
-from .experiment_file import OBJECTIVES, Experiment, ExperimentFile, parse_experiment_file
+from .experiment_file import OBJECTIVES, ExperimentConfig, ExperimentFile, parse_experiment_file
 from .experiment_run import RunRecord
 
 __all__ = ["RESULT_COLUMNS", "SweepOutcome", "SweepRun", "plan_sweep", "run_sweep"]
@@ -55,7 +55,7 @@ class SweepRun:
 
     index: int
     values: dict[str, Any]
-    experiment: Experiment
+    experiment: ExperimentConfig
 
     @property
     def name(self) -> str:
@@ -164,7 +164,7 @@ def _read_done(out: pathlib.Path, runs: list[SweepRun]) -> dict[int, RunRecord]:
     return done
 
 
-def _recorded(path: pathlib.Path) -> Experiment:
+def _recorded(path: pathlib.Path) -> ExperimentConfig:
     return parse_experiment_file(path.read_text(encoding="utf-8"), str(path)).experiment
 
 

@@ -68,7 +68,7 @@ class Trial:
         generation: Batch it ran in (0 for the baseline).
         u: Unit coordinates.
         coordinates: Coordinate name -> value or factor.
-        values: Experiment key -> value.
+        values: ExperimentConfig key -> value.
         record: Its metrics and status.
         cost: The objective (NaN if the run failed).
     """
