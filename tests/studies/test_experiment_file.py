@@ -116,9 +116,9 @@ def test_replace_validates_and_switches_alpha_alphas() -> None:
     assert e.replace(alpha=0.7).replace(alphas=[0.9, 0.3]).orders == [0.9, 0.3]
     with pytest.raises(ExperimentFileError, match="dt must be"):
         e.replace(dt=0.0)
-    assert ExperimentConfig.from_mapping({"model_error": 0.1}).replace(trajectory="paper").trajectory == (
-        "paper"
-    )
+    assert ExperimentConfig.from_mapping({"model_error": 0.1}).replace(
+        trajectory="paper"
+    ).trajectory == ("paper")
 
 
 def test_relative_urdf_path_is_taken_from_the_file_folder(tmp_path: Path) -> None:

@@ -86,7 +86,9 @@ def parse_flag_value(spec: KeySpec, text: str) -> Any:
         ) from exc
 
 
-def experiment_from_args(args: argparse.Namespace, base: ExperimentConfig | None = None) -> ExperimentConfig:
+def experiment_from_args(
+    args: argparse.Namespace, base: ExperimentConfig | None = None
+) -> ExperimentConfig:
     """The experiment of ``base`` (or the defaults) with the flags given on the command line.
 
     Raises:

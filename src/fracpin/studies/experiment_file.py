@@ -176,7 +176,9 @@ class ExperimentConfig:
     )
 
     @classmethod
-    def from_mapping(cls, values: Mapping[str, Any], source: str = "experiment") -> ExperimentConfig:
+    def from_mapping(
+        cls, values: Mapping[str, Any], source: str = "experiment"
+    ) -> ExperimentConfig:
         """Validate ``values`` (keys of the schema) into an experiment; missing keys get defaults.
 
         Args:
