@@ -94,7 +94,7 @@ def open_engine(
                 processes=True,
                 dashboard_address=None,  # no dashboard; its HTTP routes on a free local port
                 scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
-                silence_logs=logging.ERROR,
+                silence_logs=logging.CRITICAL,  # no worker tracebacks when it closes
             ) as cluster,
             Client(cluster) as client,
         ):
