@@ -689,7 +689,7 @@ def _cli_cases() -> list[CliCase]:
         CliCase("simulate-alpha-above-one", (*s, "--alpha", "2"), "alpha"),
         CliCase("simulate-bad-alphas", (*s, "--alphas", "1,x"), "alphas"),
         CliCase("simulate-alpha-and-alphas", (*s, "--alpha", "1", "--alphas", "1,0.5"), "alpha"),
-        CliCase("simulate-model-error-one", (*s, "--model-error", "1.5"), "spread"),
+        CliCase("simulate-model-error-one", (*s, "--model-error", "1.5"), "model_error"),
         CliCase("simulate-out-under-a-file", (*s, "--out", "{blocker}/out"), "{blocker}"),
         CliCase("reproduce-negative-duration", (*r, "--out", "{tmp}/r", "--duration", "-1"),
                 "duration"),
