@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from fracpin import paper
+from fracpin.simulation.statistics import window_mask
 from fracpin.studies.case_run import CaseRun, run_one
 from fracpin.studies.experiment import held_out_torque_error, held_out_torque_errors
 from fracpin.studies.experiment_file import ExperimentConfig
@@ -49,7 +50,7 @@ def test_metrics_are_last_period_statistics() -> None:
     experiment = ExperimentConfig.from_mapping({**PAPER, "duration": 1.5, "dt": 1e-3})
     run = run_experiment(experiment)
     t = run.result.t
-    last = t >= t[-1] - 1.0  # the paper's trajectory has a period of 1 s
+    last = window_mask(t, 1.0)  # the paper's trajectory has a period of 1 s
     rel = np.linalg.norm(run.result.theta[last] - paper.THETA_STAR, axis=1) / np.linalg.norm(
         paper.THETA_STAR
     )

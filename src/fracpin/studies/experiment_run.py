@@ -31,6 +31,7 @@ from ..errors import FracpinError
 from ..robots.catalog import resolve_robot
 from ..simulation.result import SimulationResult
 from ..simulation.simulator import simulate
+from ..simulation.statistics import last_period, norm_error_statistics, window_mask
 from .experiment import Experiment, held_out_torque_errors, prepare
 from .experiment_file import OBJECTIVES, ExperimentConfig
 
@@ -176,35 +177,31 @@ def run_experiment(
     return ExperimentRun(experiment, setup, result, metrics, time.perf_counter() - start)
 
 
-def _window(setup: Experiment, t: np.ndarray) -> np.ndarray:
-    """Mask of the last trajectory period (the whole run if it is shorter or aperiodic)."""
-    period = float(getattr(setup.trajectory, "period", math.inf))
-    end = float(t[-1])
-    if not math.isfinite(period) or period >= end:
-        return np.ones(t.shape, dtype=bool)
-    return t >= end - period
-
-
 def run_metrics(setup: Experiment, result: SimulationResult) -> RunMetrics:
-    """Statistics of ``result`` over its last trajectory period (see the module)."""
+    """Statistics of ``result`` over its last trajectory period (see the module).
+
+    The window is :func:`~fracpin.simulation.statistics.last_period` of the trajectory
+    (the whole run for an aperiodic motion or a run shorter than a period).
+    """
     t = np.asarray(result.t, dtype=float)
-    mask = _window(setup, t)
-    theta = np.asarray(result.theta, dtype=float)[mask]
-    truth = np.asarray(setup.theta_true, dtype=float)
-    rel = np.linalg.norm(theta - truth, axis=1) / np.linalg.norm(truth)
+    window = last_period(setup.trajectory, default=max(float(t[-1]), 1e-9))
+    mask = window_mask(t, window)
+    theta = np.asarray(result.theta, dtype=float)
+    stats = norm_error_statistics(t, theta, setup.theta_true, window)
     q, q_d = np.asarray(result.q)[mask], np.asarray(result.q_d)[mask]
     err = np.array([setup.plant.difference(b, a) for a, b in zip(q, q_d, strict=True)])
     rms = float(np.max(np.sqrt(np.mean(err**2, axis=0))))
-    picks = np.unique(np.linspace(0, len(theta) - 1, HELD_OUT_SAMPLES).round().astype(int))
+    inside = theta[mask]
+    picks = np.unique(np.linspace(0, len(inside) - 1, HELD_OUT_SAMPLES).round().astype(int))
     torque = held_out_torque_errors(
-        setup.plant, theta[picks], parametrization=setup.parametrization
+        setup.plant, inside[picks], parametrization=setup.parametrization
     )
     return RunMetrics(
-        param_error=float(np.mean(rel)),
-        param_error_range=(float(np.min(rel)), float(np.max(rel))),
+        param_error=float(stats.mean[0]),
+        param_error_range=(float(stats.minimum[0]), float(stats.maximum[0])),
         tracking_rms=rms,
         held_out_torque=float(np.mean(torque)),
-        window=(float(t[mask][0]), float(t[mask][-1])),
+        window=(float(stats.start), float(stats.end)),
     )
 
 
