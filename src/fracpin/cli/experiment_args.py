@@ -99,6 +99,12 @@ def experiment_from_args(
         text = getattr(args, f"key_{spec.name}", None)
         if text is not None:
             changes[spec.name] = parse_flag_value(spec, text)
-    if base is None:
-        return ExperimentConfig.from_mapping(changes, "command line")
-    return base.replace(**changes) if changes else base
+    try:
+        if base is None:
+            return ExperimentConfig.from_mapping(changes, "command line")
+        return base.replace(**changes) if changes else base
+    except ExperimentFileError as exc:
+        key = exc.details.get("key")
+        if key not in changes:
+            raise
+        raise ExperimentFileError(f"{exc} (option {flag_of(key)})", **exc.details) from exc
