@@ -37,6 +37,8 @@ COMMANDS: dict[str, str] = {
     "study": "study",
     "identify": "identify",
     "scenarios": "scenarios",
+    "sweep": "sweep",
+    "tune": "tune",
 }
 
 EXIT_OK = 0

@@ -17,7 +17,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from ..errors import UnknownRobotError
+from ..errors import UnknownRobotError, UnsupportedRobotError
 from ..validation import closest_names, did_you_mean
 from .robot import Robot
 from .urdf import default_package_dirs
@@ -133,4 +133,44 @@ def load_robot(name: str, /, **kwargs: Any) -> Robot:
     return Robot.from_urdf(path, **options)
 
 
-__all__ = ["available_robots", "bundled_robots", "load_robot", "robot_urdf_path"]
+def resolve_robot(spec: str) -> Robot:
+    """A robot from a catalog name or a URDF path, as a user types it (CLI, experiment files).
+
+    Errors are in the terms of someone typing a name, not of the API: a
+    misspelt name gets the closest ones, a mimic joint the edit that removes it.
+
+    Raises:
+        UnknownRobotError: Neither a known name nor an existing file.
+        UnsupportedRobotError: A URDF fracpin cannot model (e.g. a mimic joint).
+    """
+    path = Path(spec).expanduser()
+    if path.is_file():
+        try:
+            return Robot.from_urdf(path)
+        except UnsupportedRobotError as exc:
+            if exc.details.get("problem") != "mimic joint":
+                raise
+            joint = exc.details.get("element")
+            raise UnsupportedRobotError(  # the keyword arguments are not options of the CLI
+                f"{path}: joint {joint!r} is a mimic joint, which fracpin does not support;"
+                f" edit a copy of the URDF: make {joint!r} a fixed joint, or delete its"
+                " <mimic> element to control it as an independent joint",
+                element=joint,
+                problem="mimic joint",
+            ) from None
+    if spec.endswith((".urdf", ".xml")) or "/" in spec:
+        raise UnknownRobotError(f"no such URDF file: {spec}", name=spec, available=[])
+    try:
+        return load_robot(spec)
+    except UnknownRobotError as exc:
+        known = list(exc.available)
+        raise UnknownRobotError(
+            f"unknown robot {spec!r}{did_you_mean(spec, known)}; 'fracpin robots' lists the"
+            f" names ({', '.join(known)}), or give the path of a .urdf file",
+            name=spec,
+            available=known,
+            suggestions=closest_names(spec, known),
+        ) from None
+
+
+__all__ = ["available_robots", "bundled_robots", "load_robot", "resolve_robot", "robot_urdf_path"]

@@ -29,6 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..controllers import CompositeAdaptiveController
+from ..errors import ParameterError
 from ..identification.excitation import ExcitationResult, optimize_excitation, stacked_regressor
 from ..identification.physical import perturbed_robot
 from ..regressors.joint_terms import FRICTION_KINDS
@@ -37,12 +38,14 @@ from ..regressors.regressor import Regressor
 from ..robots.robot import Robot
 from ..trajectories import Cosine, FourierSeries, JointLimits, ManifoldTrajectory, sample
 from ..validation import as_vector, check_choice, check_order, positive_scalar
+from . import paper
 
 __all__ = [
     "Experiment",
     "HeldOutTorques",
     "damping_gain",
     "held_out_torque_error",
+    "held_out_torque_errors",
     "held_out_torques",
     "prepare",
     "summarize",
@@ -75,6 +78,11 @@ class Experiment:
     info: dict[str, Any] = field(default_factory=dict)
     true_friction: dict[str, Any] = field(default_factory=dict)
 
+    @property
+    def parametrization(self) -> Any:
+        """The parametrization of the controller's estimate (``theta_true``, ``theta0``)."""
+        return getattr(self.controller, "parametrization", None)
+
 
 def _cosine_trajectory(robot: Robot, frequency: float = 0.5) -> Any:
 
@@ -103,10 +111,12 @@ def prepare(
     base_frequency: float = 0.2,
     maxiter: int = 30,
     bandwidth: float = 150.0,
-    Lambda: float = 30.0,
-    lam_f: float = 50.0,
+    Lambda: Any = None,
+    lam_f: float | None = None,
     prior: float = 10.0,
-    forgetting: float = 2.0,
+    forgetting: float | None = None,
+    KD: Any = None,
+    Gamma: Any = None,
     friction: str | None = None,
     armature: str = "known",
     true_friction: Mapping[str, ArrayLike] | None = None,
@@ -127,7 +137,10 @@ def prepare(
         plant: The true robot.
         alphas: Fractional orders (one: fixed order; several: a bank); default ``[1.0]``.
         gain: ``"least_squares"`` or ``"constant"``.
-        trajectory: ``"fourier"`` (optimised excitation) or ``"cosine"``.
+        trajectory: ``"fourier"`` (optimised excitation), ``"cosine"``, or ``"paper"``: the
+            paper's case (eq. (29), its parametrization, θ(0) = 0 and, unless given, its
+            gains; ``plant`` must be a planar 2-link arm; ``model_error``, ``seed``, the
+            excitation's arguments and friction do not apply).
         dt: Control period [s].
         seed: Seed of the model error and of the excitation's start.
         model_error: Half-width of the scaling factors of the wrong model, in [0, 1).
@@ -135,10 +148,14 @@ def prepare(
         base_frequency: Base frequency of the Fourier excitation [Hz].
         maxiter: SLSQP iterations for the excitation.
         bandwidth: :math:`\omega` of :math:`K_D` [1/s].
-        Lambda: :math:`\Lambda` [1/s].
-        lam_f: Filter constant :math:`\lambda_f`.
+        Lambda: :math:`\Lambda` [1/s] (scalar, diagonal or matrix; default 30).
+        lam_f: Filter constant :math:`\lambda_f` (default 50).
         prior: :math:`\rho`, relative spread of the initial estimate (sets :math:`P(0)`).
-        forgetting: Bounded-gain forgetting rate of the least-squares gain [1/s].
+        forgetting: Bounded-gain forgetting rate of the least-squares gain [1/s] (default 2;
+            0 for ``"paper"``).
+        KD: :math:`K_D` (default from ``bandwidth``, :func:`damping_gain`).
+        Gamma: :math:`\Gamma` (default :math:`(\rho\,\theta_0)^2 + 10^{-4}`, and
+            ``term_prior**2`` for friction and armature).
         friction: Friction parameters the controller identifies (``None``,
             ``"viscous"``, ``"coulomb"``, ``"viscous+coulomb"``).
         armature: ``"known"`` (the model keeps the plant's ``armature`` as a
@@ -159,9 +176,22 @@ def prepare(
     orders = [check_order(a) for a in (alphas or [1.0])]
     dt = positive_scalar(dt, "dt")
     check_choice(gain, ("least_squares", "constant"), "gain")
-    check_choice(trajectory, ("fourier", "cosine"), "trajectory")
+    check_choice(trajectory, ("fourier", "cosine", "paper"), "trajectory")
     for key in true_friction or {}:
         check_choice(key, FRICTION_KINDS, "true_friction")
+    if trajectory == "paper":
+        if friction is not None or armature != "known" or true_friction:
+            raise ParameterError(
+                "the paper's case has no friction nor rotor inertia to identify; use"
+                " trajectory 'fourier' or 'cosine' for friction and armature",
+                name="friction",
+                value=friction,
+                expected="None with trajectory 'paper'",
+            )
+        return _paper_setup(plant, orders, gain, dt, Lambda, KD, Gamma, lam_f, forgetting, delay)
+    forgetting = 2.0 if forgetting is None else forgetting
+    Lambda = 30.0 if Lambda is None else Lambda
+    lam_f = 50.0 if lam_f is None else lam_f
     model = perturbed_robot(plant, spread=model_error, seed=seed)
     if armature == "identify" and np.any(model.armature):
         model = model.with_armature(np.zeros(model.nv))  # unknown: estimated from zero
@@ -192,10 +222,12 @@ def prepare(
     start = Regressor(model, friction=friction, armature=armature).standard_parameters()
     theta0 = np.asarray(base.from_standard(start), dtype=float)
     q0 = np.asarray(traj(0.0)[0], dtype=float)
-    KD = damping_gain(model, traj, bandwidth, period=float(getattr(traj, "period", 10.0)))
-    Gamma = (prior * theta0) ** 2 + 1e-4
-    per_joint = np.array([index >= truth.nrigid for index in base.independent], dtype=bool)
-    Gamma[per_joint] = positive_scalar(term_prior, "term_prior") ** 2
+    if KD is None:
+        KD = damping_gain(model, traj, bandwidth, period=float(getattr(traj, "period", 10.0)))
+    if Gamma is None:
+        Gamma = (prior * theta0) ** 2 + 1e-4
+        per_joint = np.array([index >= truth.nrigid for index in base.independent], dtype=bool)
+        Gamma[per_joint] = positive_scalar(term_prior, "term_prior") ** 2
     kwargs: dict[str, Any] = {"alpha": orders[0]} if len(orders) == 1 else {"alphas": orders}
     controller = CompositeAdaptiveController(
         model,
@@ -231,6 +263,50 @@ def prepare(
     )
     friction_truth = {k: np.asarray(v, dtype=float) for k, v in (true_friction or {}).items()}
     return Experiment(plant, model, controller, traj, theta_true, theta0, q0, info, friction_truth)
+
+
+def _paper_setup(
+    plant: Robot,
+    orders: list[float],
+    gain: str,
+    dt: float,
+    Lambda: Any,
+    KD: Any,
+    Gamma: Any,
+    lam_f: float | None,
+    forgetting: float | None,
+    delay: int = 0,
+) -> Experiment:
+    """The paper's case on ``plant``: eq. (29), its parametrization, θ(0) = 0, its gains."""
+    parametrization = paper.paper_parametrization(plant)
+    theta_true = np.asarray(parametrization.from_standard(plant.parameters), dtype=float)
+    gains: dict[str, Any] = {
+        "Lambda": paper.LAMBDA if Lambda is None else Lambda,
+        "KD": paper.KD if KD is None else KD,
+        "Gamma": paper.GAMMA if Gamma is None else Gamma,
+        "lam_f": paper.LAM_F if lam_f is None else lam_f,
+        "forgetting": 0.0 if forgetting is None else forgetting,
+    }
+    order: dict[str, Any] = {"alpha": orders[0]} if len(orders) == 1 else {"alphas": orders}
+    controller = CompositeAdaptiveController(
+        plant, dt=dt, gain=gain, parametrization=parametrization, theta0=paper.THETA0,
+        theta_true=theta_true, delay=delay, **gains, **order,
+    )  # fmt: skip
+    trajectory = Cosine(paper.TRAJECTORY_AMPLITUDE, paper.TRAJECTORY_FREQUENCY)
+    info: dict[str, Any] = {
+        "robot": plant.name,
+        "trajectory": "paper",
+        "gain": gain,
+        "alphas": orders,
+        "dt": dt,
+        "lam_f": float(controller.lam_f),
+        "forgetting": gains["forgetting"],
+        "parameters": list(paper.THETA_NAMES),
+        "delay": delay,
+    }
+    theta0 = np.array(paper.THETA0, dtype=float)
+    q0 = np.array(paper.Q0, dtype=float)
+    return Experiment(plant, plant, controller, trajectory, theta_true, theta0, q0, info)
 
 
 def damping_gain(model: Robot, trajectory: Any, bandwidth: float, period: float) -> np.ndarray:
@@ -316,34 +392,13 @@ def held_out_torques(
         duration: Its duration [s].
         samples: Samples over it.
     """
-    lim = JointLimits.from_robot(plant, lower=-np.pi, upper=np.pi, acceleration=10.0, scale=0.9)
-    rng = np.random.default_rng(seed)
-    n, harmonics, f0 = int(plant.nv), 3, 0.3
-    a = rng.uniform(-1, 1, (n, harmonics))
-    b = rng.uniform(-1, 1, (n, harmonics))
-    start = 0.5 * (lim.lower + lim.upper)
-    series = FourierSeries(a, b, f0, at_rest=True, start=start)
-    t = np.linspace(0.0, duration, samples)
-    _, v, acc = series(t)
-    q_rel = series(t)[0] - start
-    half = 0.5 * (lim.upper - lim.lower)
-    ratio = max(
-        float(np.max(np.abs(q_rel) / half)),
-        float(np.max(np.abs(v) / lim.velocity)),
-        float(np.max(np.abs(acc) / lim.acceleration)),
-    )
-    series = FourierSeries(a / ratio * 0.8, b / ratio * 0.8, f0, at_rest=True, start=start)
-    traj = ManifoldTrajectory(series, plant) if plant.nq != plant.nv else series
-    estimate = BaseParameters(plant) if parametrization is None else parametrization
-    truth = estimate if true_parametrization is None else true_parametrization
-    if theta_true is None:
-        theta_true = truth.from_standard(regressor_for(plant, truth).standard_parameters())
-    tau_true = stacked_regressor(plant, traj, t, truth) @ np.asarray(theta_true, dtype=float)
-    tau_hat = stacked_regressor(plant, traj, t, estimate) @ np.asarray(theta, dtype=float)
-    if known_armature is not None:
-        accelerations = np.asarray(sample(traj, t)[2], dtype=float)
-        tau_hat = tau_hat + (accelerations * as_vector(known_armature, n, "known_armature")).ravel()
-    return HeldOutTorques(t, tau_true.reshape(len(t), n), tau_hat.reshape(len(t), n))
+    motion = _HeldOutMotion(
+        plant, parametrization, theta_true, true_parametrization, known_armature,
+        seed, duration, samples,
+    )  # fmt: skip
+    predicted = motion.Y @ np.asarray(theta, dtype=float) + motion.known
+    shape = (len(motion.t), int(plant.nv))
+    return HeldOutTorques(motion.t, motion.true.reshape(shape), predicted.reshape(shape))
 
 
 def held_out_torque_error(plant: Robot, theta: np.ndarray, **options: Any) -> float:
@@ -355,6 +410,73 @@ def held_out_torque_error(plant: Robot, theta: np.ndarray, **options: Any) -> fl
     ``duration``, ``samples``).
     """
     return held_out_torques(plant, theta, **options).error
+
+
+def held_out_torque_errors(
+    plant: Robot,
+    thetas: np.ndarray,
+    *,
+    parametrization: Any = None,
+    theta_true: np.ndarray | None = None,
+    true_parametrization: Any = None,
+    known_armature: ArrayLike | None = None,
+    seed: int = 1,
+    duration: float = 5.0,
+    samples: int = 200,
+) -> np.ndarray:
+    """:func:`held_out_torque_error` of many estimates ``(k, d)``, the regressors built once."""
+    motion = _HeldOutMotion(
+        plant, parametrization, theta_true, true_parametrization, known_armature,
+        seed, duration, samples,
+    )  # fmt: skip
+    predicted = motion.Y @ np.atleast_2d(np.asarray(thetas, dtype=float)).T
+    predicted += motion.known[:, None]
+    mse = np.mean((predicted - motion.true[:, None]) ** 2, axis=0)
+    return np.asarray(np.sqrt(mse / np.mean(motion.true**2)), dtype=float)
+
+
+class _HeldOutMotion:
+    """The held-out motion's stacked regressor of the estimate and its true torques."""
+
+    def __init__(
+        self,
+        plant: Robot,
+        parametrization: Any,
+        theta_true: np.ndarray | None,
+        true_parametrization: Any,
+        known_armature: ArrayLike | None,
+        seed: int,
+        duration: float,
+        samples: int,
+    ) -> None:
+        lim = JointLimits.from_robot(plant, lower=-np.pi, upper=np.pi, acceleration=10.0, scale=0.9)
+        rng = np.random.default_rng(seed)
+        n, harmonics, f0 = int(plant.nv), 3, 0.3
+        a = rng.uniform(-1, 1, (n, harmonics))
+        b = rng.uniform(-1, 1, (n, harmonics))
+        start = 0.5 * (lim.lower + lim.upper)
+        series = FourierSeries(a, b, f0, at_rest=True, start=start)
+        t = np.linspace(0.0, duration, samples)
+        q, v, acc = series(t)
+        half = 0.5 * (lim.upper - lim.lower)
+        ratio = max(
+            float(np.max(np.abs(q - start) / half)),
+            float(np.max(np.abs(v) / lim.velocity)),
+            float(np.max(np.abs(acc) / lim.acceleration)),
+        )
+        series = FourierSeries(a / ratio * 0.8, b / ratio * 0.8, f0, at_rest=True, start=start)
+        traj = ManifoldTrajectory(series, plant) if plant.nq != plant.nv else series
+        estimate = BaseParameters(plant) if parametrization is None else parametrization
+        truth = estimate if true_parametrization is None else true_parametrization
+        if theta_true is None:
+            theta_true = truth.from_standard(regressor_for(plant, truth).standard_parameters())
+        self.t = t
+        self.true = stacked_regressor(plant, traj, t, truth) @ np.asarray(theta_true, dtype=float)
+        self.Y = stacked_regressor(plant, traj, t, estimate)
+        self.known = np.zeros(self.Y.shape[0])
+        if known_armature is not None:
+            accelerations = np.asarray(sample(traj, t)[2], dtype=float)
+            self.known = (accelerations * as_vector(known_armature, n, "known_armature")).ravel()
 
 
 def held_out_scoring(setup: Experiment) -> dict[str, Any]:
