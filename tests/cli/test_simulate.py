@@ -162,10 +162,10 @@ def test_simulate_real_arm_options_are_recorded(tmp_path, capsys):
     ("argv", "needles"),
     [
         (["--alphas", "1,x,2,0"], ["--alphas", "bad value(s): x, 2, 0"]),
-        (["--alpha", "1.5"], ["--alpha", "bad value(s): 1.5"]),
-        (["--dt", "5", "--duration", "2"], ["--dt 5 s is longer than --duration 2 s"]),
-        (["--model-error", "2"], ["--model-error must lie in [0, 1)", "got 2"]),
-        (["--duration", "nan"], ["--duration must be a positive number"]),
+        (["--alpha", "1.5"], ["--alpha must be a number in (0, 1], got 1.5"]),
+        (["--dt", "5", "--duration", "2"], ["dt 5 s is longer than duration 2 s", "--dt"]),
+        (["--model-error", "2"], ["--model-error must be a number in [0, 1)", "got 2"]),
+        (["--duration", "nan"], ["--duration must be a finite number > 0", "got nan"]),
     ],
 )
 def test_options_are_checked_before_the_robot_loads(argv, needles, capsys, tmp_path):

@@ -106,7 +106,8 @@ def test_to_toml_round_trip(tmp_path: Path) -> None:
     path.write_text(e.to_toml("a header\nsecond line"))
     back = read_experiment_file(path).experiment
     assert back == e
-    assert set(back.to_dict()) == {f.name for f in dataclasses.fields(ExperimentConfig)} - {"alpha"}
+    unset = {"alpha", "plant_timestep", "quantization"}  # None: left out of the file
+    assert set(back.to_dict()) == {f.name for f in dataclasses.fields(ExperimentConfig)} - unset
 
 
 def test_friction_keys_are_those_of_simulate() -> None:

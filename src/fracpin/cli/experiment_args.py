@@ -75,19 +75,47 @@ def parse_flag_value(spec: KeySpec, text: str) -> Any:
             return text == "true"
         if spec.kind in ("count", "seed"):
             return int(text)
-        if spec.kind in ("orders", "pair"):
+        if spec.kind == "orders":
+            return _orders(text, flag)
+        if spec.kind == "pair":
             return [float(x) for x in text.split(",") if x.strip()]
         if spec.kind in ("gain", "nonnegative"):
             parts = [float(x) for x in text.split(",") if x.strip()]
             return parts[0] if len(parts) == 1 else parts
         return float(text)
-    except ValueError as exc:
+    except ExperimentFileError:
+        raise
+    except ValueError as exc:  # ExperimentFileError is a ValueError too: re-raised above
         raise ExperimentFileError(
             f"{flag} must be {'comma-separated numbers' if ',' in text else 'a number'},"
             f" got {text!r}",
             key=spec.name,
             value=text,
         ) from exc
+
+
+def _orders(text: str, flag: str) -> list[float]:
+    """Fractional orders typed as ``1,0.8,0.5``: every bad one named at once."""
+    items = [item.strip() for item in text.split(",") if item.strip()]
+    orders, bad = [], []
+    for item in items:
+        try:
+            value = float(item)
+        except ValueError:
+            bad.append(item)
+            continue
+        if not 0.0 < value <= 1.0:  # also refuses nan
+            bad.append(item)
+        orders.append(value)
+    if bad or not items:
+        raise ExperimentFileError(
+            f"{flag}: every order must be a number in (0, 1], e.g. 1,0.8,0.5;"
+            f" bad value(s): {', '.join(bad) if bad else 'none given'}",
+            key=flag.removeprefix("--").replace("-", "_"),
+            value=text,
+            expected="numbers in (0, 1]",
+        )
+    return orders
 
 
 def experiment_from_args(
@@ -111,4 +139,10 @@ def experiment_from_args(
         key = exc.details.get("key")
         if key not in changes:
             raise
-        raise ExperimentFileError(f"{exc} (option {flag_of(key)})", **exc.details) from exc
+        flag = flag_of(key)
+        typed = getattr(args, f"key_{key}")
+        if "expected" in exc.details and str(exc).startswith(f"command line: {key} must be"):
+            message = f"{flag} must be {exc.details['expected']}, got {typed}"
+        else:  # a check across keys: the file's words, and the option
+            message = f"{str(exc).removeprefix('command line: ')} (option {flag})"
+        raise ExperimentFileError(message, **exc.details) from exc
