@@ -17,8 +17,9 @@ from matplotlib.figure import Figure
 
 from ..fractional.prefilter import Prefilter
 from ..studies.gain_regime import GainRegime
+from ..studies.orders import OrderStudy
 
-__all__ = ["plot_filter_response", "plot_gain_regime"]
+__all__ = ["plot_filter_response", "plot_gain_regime", "plot_order_errors"]
 
 
 def plot_filter_response(
@@ -76,4 +77,30 @@ def plot_gain_regime(regime: GainRegime) -> Figure:
     bottom.legend(fontsize=8, ncol=3)
     for ax in (top, bottom):
         ax.grid(True, which="both", alpha=0.3)
+    return fig
+
+
+def plot_order_errors(study: OrderStudy) -> Figure:
+    """Held-out torque error (mean over the last period, range as error bars) per filter."""
+    robots = list(dict.fromkeys(row.robot for row in study.rows))
+    fig = Figure(figsize=(7.5, 2.6 * len(robots)), layout="constrained")
+    FigureCanvasAgg(fig)
+    for i, robot in enumerate(robots):
+        ax = fig.add_subplot(len(robots), 1, i + 1)
+        for shift, noisy in ((-0.18, False), (0.18, True)):
+            rows = [r for r in study.rows if r.robot == robot and r.noise == noisy]
+            if not rows:
+                continue
+            x = np.arange(len(rows)) + shift
+            mean = np.array([100 * r.held_out[0] for r in rows])
+            low = mean - np.array([100 * r.held_out[1] for r in rows])
+            high = np.array([100 * r.held_out[2] for r in rows]) - mean
+            ax.bar(x, mean, width=0.34, yerr=[low, high], capsize=2,
+                   label="sensor noise" if noisy else "no noise")  # fmt: skip
+            ax.set_xticks(np.arange(len(rows)), [r.label for r in rows])
+        ax.set_yscale("log")
+        ax.set_ylabel("held-out torque error [%]")
+        ax.set_title(robot)
+        ax.legend(fontsize=8)
+        ax.grid(True, axis="y", which="both", alpha=0.3)
     return fig
