@@ -11,7 +11,7 @@ composite adaptive controller with the least-squares gain and reports:
   momentum samples to :math:`W` (:func:`~fracpin.fractional.prefilter.derivative_noise_gain`),
   with the prefilter and without it;
 - ``param_error``: :math:`|\hat\theta - \theta^*|/|\theta^*|`, mean and range
-  over the last trajectory period;
+  over the last trajectory period (at most the second half of the run);
 - ``held_out``: the relative RMS torque error of the estimate on a held-out
   motion, mean and range over estimates sampled in the last period;
 - ``alpha_share``: the fraction of the run each order of the bank was in use.
@@ -246,7 +246,8 @@ def run_configuration(
         progress=False,
         sensor=sensor,
     )
-    window = last_period(setup.trajectory)
+    # the last trajectory period, but at most the second half of the run (a short run)
+    window = min(last_period(setup.trajectory), 0.5 * setup.duration)
     error = norm_error_statistics(result.t, result.theta, setup.theta_true, window)
     mask = window_mask(result.t, window)
     picks = np.flatnonzero(mask)[
