@@ -16,9 +16,9 @@ from __future__ import annotations
 import sys
 
 import numpy as np
-from fracpin.simulation.sensors import Sensor
 
 import fracpin as fp
+from fracpin.simulation.sensors import Sensor
 from fracpin.studies.experiment import prepare, summarize
 
 FILTERS = ([1.0], [0.8], [0.5], [1.0, 0.8, 0.5])
