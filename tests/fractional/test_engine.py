@@ -40,7 +40,8 @@ def test_states_never_become_subnormal() -> None:
     f.step(np.ones(4))
     for _ in range(3000):
         f.step(np.zeros(4))
-    state = np.concatenate(f._engines[0]._z, axis=1)
+    engine = f._engines[0]
+    state = engine._state if engine.compiled else np.concatenate(engine._z, axis=1)
     small = np.abs(state[state != 0.0])
     assert small.size == 0 or small.min() >= np.finfo(float).tiny
     assert np.finfo(float).tiny < TINY
@@ -52,8 +53,8 @@ def test_fused_update_equals_plain_recursion() -> None:
     poles = np.sort(rng.uniform(0.002, 0.99999, 24))
     out = rng.random((3, 26))
     u = rng.normal(size=(500, 1000))
-    fused = ModalEngine(poles, out, foh=True, n_channels=1000, fused=True)
-    plain = ModalEngine(poles, out, foh=True, n_channels=1000, fused=False)
+    fused = ModalEngine(poles, out, foh=True, n_channels=1000, fused=True, compiled=False)
+    plain = ModalEngine(poles, out, foh=True, n_channels=1000, fused=False, compiled=False)
     assert len(fused._slices) > 1
     y1, y2 = np.empty((3, 1000)), np.empty((3, 1000))
     worst = 0.0
@@ -62,3 +63,26 @@ def test_fused_update_equals_plain_recursion() -> None:
         plain.advance(row, y2)
         worst = max(worst, float(np.max(np.abs(y1 - y2)) / np.max(np.abs(y2))))
     assert worst < 1e-13
+
+
+def test_compiled_update_equals_plain_recursion() -> None:
+    """The one-pass compiled update gives the numpy recursion to rounding, with and without FOH."""
+    rng = np.random.default_rng(41)
+    poles = np.sort(rng.uniform(0.002, 0.99999, 24))
+    u = rng.normal(size=(300, 700))
+    for foh in (False, True):
+        out = rng.random((3, 26 if foh else 25))
+        compiled = ModalEngine(poles, out, foh=foh, n_channels=700)
+        plain = ModalEngine(poles, out, foh=foh, n_channels=700, fused=False, compiled=False)
+        assert compiled.compiled
+        assert not plain.compiled
+        y1, y2 = np.empty((3, 700)), np.empty((3, 700))
+        worst = 0.0
+        for k, row in enumerate(u):
+            compiled.advance(row, y1)
+            plain.advance(row, y2)
+            worst = max(worst, float(np.max(np.abs(y1 - y2)) / np.max(np.abs(y2))))
+            if k == 150:
+                compiled.reset()
+                plain.reset()
+        assert worst < 1e-14

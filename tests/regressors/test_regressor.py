@@ -155,7 +155,7 @@ def test_trusted_forms_equal_checked_calls(name):
         np.testing.assert_array_equal(
             reg.slotine_li_trusted(q, v, vr, ar), reg.slotine_li(q, v, vr, ar)
         )
-        momentum, beta = reg.momentum_beta_trusted(q, v)
+        momentum, beta = (Y.copy() for Y in reg.momentum_beta_trusted(q, v))  # its buffers
         np.testing.assert_array_equal(momentum, reg.momentum(q, v))
         np.testing.assert_allclose(beta, reg.beta(q, v), rtol=0, atol=1e-12)
 

@@ -291,10 +291,11 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
         self._theta = theta
         tau = self.torque(Y, ref, t)
         self.history.push(tau)
+        step_residual = self.adaptation.residual  # W theta - y, when the compiled step ran
         self.record(
             ref,
             self.adaptation.P_inv,
-            e_i=W @ theta - y,
+            e_i=step_residual.copy() if step_residual.size else W @ theta - y,
             pe=self.selector.pe.copy(),
             alpha=self.alphas[index],
             order_index=float(index),

@@ -65,6 +65,7 @@ from scipy.linalg import lapack
 
 from ..types import FloatArray
 from ..validation import as_gain, check_choice, positive_scalar
+from .gain_kernel import constant_step, least_squares_step
 
 GAIN_KINDS = ("constant", "least_squares")
 INTEGRATIONS = ("midpoint", "implicit_euler")
@@ -138,11 +139,26 @@ class AdaptationGain:
         off_diagonal = self.Gamma - np.diag(np.diag(self.Gamma))
         self._Gamma_diag = None if np.any(off_diagonal) else np.diag(self.Gamma).copy()
         self._previous: tuple[FloatArray, FloatArray, FloatArray] | None = None
+        # The compiled least-squares step (gain_kernel) covers the identity weight
+        # without forgetting, for both integrations; the constant gain's, the
+        # implicit Euler step only (the midpoint one is an exponential).
+        self._compiled = self.R is None and self.forgetting == 0.0
+        self._gamma_kernel = np.ascontiguousarray(
+            self.Gamma if self._Gamma_diag is None else self._Gamma_diag[None, :]
+        )
+        self._work = np.zeros((0, 0))
+        self._spare = np.zeros((self.dim, self.dim))  # the next P^-1, swapped in
+        self._estimates = np.zeros((2, self.dim))  # the estimates step returns, in turn
+        self._turn = 0
+        self.residual = np.zeros(0)
+        r"""After a compiled implicit Euler step, :math:`W\hat\theta_{k+1} - y` (else empty)."""
 
     def reset(self) -> None:
         r"""Return to :math:`P = \Gamma` and forget the previous sample."""
         self.P_inv = self.Gamma_inv.copy()
         self._previous = None
+        self._spare = np.zeros((self.dim, self.dim))
+        self.residual = np.zeros(0)
 
     def step(self, theta: FloatArray, Yts: FloatArray, W: FloatArray, y: FloatArray) -> FloatArray:
         r"""Return :math:`\hat\theta_{k}` from :math:`\hat\theta_{k-1}` and advance :math:`P^{-1}`.
@@ -153,13 +169,24 @@ class AdaptationGain:
             W: Filtered regressor of the order in use at this sample, shape (nv, dim).
             y: Filtered torque of the order in use at this sample, shape (nv,) [N m].
 
+        Returns:
+            The new estimate. With the compiled step it is one of two buffers
+            used in turn (overwritten two steps later): copy it to keep it.
+
         With ``"midpoint"`` the first call after :meth:`reset` only keeps the
         sample's data (copied) and returns ``theta``: the law is integrated from
         the first sample on. Every later call integrates over the period that
         ends at this sample.
         """
+        compiled = self._compiled and W.dtype == y.dtype == theta.dtype == Yts.dtype == np.float64
         if self.integration == "implicit_euler":
+            if compiled:
+                theta_next = self._compiled_step(theta, Yts, W, y)
+                if theta_next is not None:
+                    return theta_next
+            self.residual = np.zeros(0)
             return self._implicit_euler(theta, Yts, W, y)
+        self.residual = np.zeros(0)
         if self._R_factor is not None:
             W = self._R_factor @ W
             y = self._R_factor @ y
@@ -170,6 +197,11 @@ class AdaptationGain:
         W = 0.5 * (previous[0] + W)
         y = 0.5 * (previous[1] + y)
         Yts = 0.5 * (previous[2] + Yts)
+        if compiled and self.kind == "least_squares":
+            theta_next = self._compiled_step(theta, Yts, W, y)
+            self.residual = np.zeros(0)  # of the midpoint data, not of this sample's
+            if theta_next is not None:
+                return theta_next
         if self.kind == "constant":
             return self._exact_constant(theta, Yts, W, y)
         dt = self.dt
@@ -228,6 +260,40 @@ class AdaptationGain:
         lhs *= dt
         lhs += self.P_inv
         return self._least_squares_solve(theta, lhs, grad)
+
+    def _compiled_step(
+        self, theta: FloatArray, Yts: FloatArray, W: FloatArray, y: FloatArray
+    ) -> FloatArray | None:
+        """The implicit step by :mod:`~fracpin.controllers.gain_kernel`; ``None`` if not SPD.
+
+        The same arithmetic as :meth:`_implicit_euler` (and, with midpoint
+        data, as the midpoint least-squares step). The estimate comes back in
+        one of two buffers used in turn (the caller keeps the latest and passes
+        it back), the new :math:`P^{-1}` in a spare buffer swapped with the old
+        one: no allocation a step.
+        """
+        nv = W.shape[0]
+        if self._work.shape[0] != (self.dim + 2 if self.kind == "least_squares" else 3 * nv + 3):
+            rows = self.dim + 2 if self.kind == "least_squares" else 3 * nv + 3
+            self._work = np.zeros((rows, max(self.dim, nv)))
+        if self.residual.shape != (nv,):
+            self.residual = np.zeros(nv)
+        self._turn ^= 1
+        theta_next = self._estimates[self._turn]
+        if self.kind == "least_squares":
+            spare = self._spare
+            done = least_squares_step(
+                self.P_inv, spare, W, y, theta, Yts, self.dt, self._work, theta_next, self.residual
+            )
+            if done:
+                self._spare, self.P_inv = self.P_inv, spare
+        else:
+            done = constant_step(
+                self._gamma_kernel,
+                self._Gamma_diag is not None,
+                W, y, theta, Yts, self.dt, self._work, theta_next, self.residual,
+            )  # fmt: skip
+        return theta_next if done else None
 
     def _apply_constant(self, W: FloatArray, g: FloatArray) -> FloatArray:
         """Return (Gamma^-1 + dt W'RW)^-1 g by the Woodbury identity."""

@@ -19,7 +19,13 @@ passes over a ``(modes + 1, channels)`` array and no temporary:
 
 With first-order hold a second input row carries the previous sample.
 
-Fused update. Numpy needs two passes for ``z = a z + u``; one BLAS rank-one
+Compiled update (the default). :func:`~fracpin.fractional.modal_kernel.modal_step`
+does the output and the update of every mode in one pass over the state
+(one read and one write of each entry, no call overhead per block), with the
+arithmetic of the plain recursion; states below ``TINY`` are flushed every
+``period`` steps as below. ``compiled=False`` selects the numpy paths.
+
+Fused update (numpy). Numpy needs two passes for ``z = a z + u``; one BLAS rank-one
 update (``dger``) does ``w += g u^T`` in one. Within a period of
 ``R`` steps the engine stores :math:`w = a^{-j} z` (per mode) instead of
 :math:`z`: the update is then ``w += a^{-(j+1)} u`` (one ``dger``), the output
@@ -40,6 +46,7 @@ import numpy as np
 import scipy.linalg.blas
 
 from ..types import FloatArray
+from .modal_kernel import flush_tiny, modal_step
 
 TINY = 1e-200
 """States smaller than this are set to zero now and then (subnormals are slow)."""
@@ -92,6 +99,7 @@ class ModalEngine:
         foh: Whether the previous input enters the output.
         n_channels: Channels filtered in parallel.
         fused: Use the blocked update (see the module docstring) when the poles allow it.
+        compiled: Use the compiled one-pass update (then ``fused`` is not used).
     """
 
     poles: FloatArray
@@ -99,10 +107,16 @@ class ModalEngine:
     foh: bool
     n_channels: int
     fused: bool = True
+    compiled: bool = True
 
     def __post_init__(self) -> None:
         m = self.poles.size
         self._m = m
+        if self.compiled:
+            self._poles = np.ascontiguousarray(self.poles, dtype=float)
+            self._out = np.ascontiguousarray(self.out, dtype=float)
+            self._state = np.zeros((m, self.n_channels))
+            self._held = np.zeros(self.n_channels)
         self._decay = np.ascontiguousarray(self.poles[:, None])
         rows = m + (2 if self.foh else 1)
         # Column blocks small enough that every BLAS call stays single-threaded
@@ -110,6 +124,8 @@ class ModalEngine:
         n_blocks = max(1, -(-rows * self.n_channels // _BLOCK_ELEMENTS))
         edges = np.linspace(0, self.n_channels, n_blocks + 1).round().astype(int)
         self._slices = [slice(int(a), int(b)) for a, b in itertools.pairwise(edges) if b > a]
+        if self.compiled:
+            self._slices = []
         self._z = [np.zeros((rows, s.stop - s.start)) for s in self._slices]
         # A mode with zero input loses a factor a_min a step: keep every state
         # above the subnormal range by flushing those below TINY every block of
@@ -118,7 +134,7 @@ class ModalEngine:
         decades = -np.log10(max(smallest, 1e-300))
         self._period = int(min(_MAX_PERIOD, max(1, 100.0 // max(decades, 1e-3))))
         self._phase = 0
-        self._fused = self.fused and m > 0 and self._period >= 2
+        self._fused = self.fused and not self.compiled and m > 0 and self._period >= 2
         if self._fused:
             steps = np.arange(self._period)
             powers = self.poles[None, :] ** steps[:, None]
@@ -138,10 +154,20 @@ class ModalEngine:
         """Zero the state and the previous input."""
         for z in self._z:
             z.fill(0.0)
+        if self.compiled:
+            self._state.fill(0.0)
+            self._held.fill(0.0)
         self._phase = 0
 
     def advance(self, u: FloatArray, y: FloatArray) -> None:
         """Advance one sample: ``u`` is ``(n_channels,)``, ``y`` ``(n_out, n_channels)``."""
+        if self.compiled:
+            modal_step(self._poles, self._out, self._state, self._held, u, y, self.foh)
+            self._phase += 1
+            if self._phase == self._period:
+                self._phase = 0
+                flush_tiny(self._state, TINY)
+            return
         m, phase = self._m, self._phase
         for cols, z in zip(self._slices, self._z, strict=True):
             uc = u[cols]

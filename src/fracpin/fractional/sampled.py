@@ -89,6 +89,19 @@ class SampledFilter:
         """
         return self._advance(self._input(u))
 
+    def step_trusted(self, u: FloatArray, y: FloatArray) -> FloatArray:
+        """:meth:`step` without checks, into ``y``: for callers that validated ``u`` already.
+
+        Args:
+            u: Finite float64 input of the fixed shape, C-contiguous (not checked).
+            y: Output buffer ``(n_out or 1, size)``, C-contiguous, overwritten.
+
+        Returns:
+            ``y`` in the output shape (a view of ``y``).
+        """
+        self._advance_into(u.reshape(self._size), y)
+        return y.reshape(self._out_shape(self._shape or ()))
+
     def filter(self, u_seq: ArrayLike) -> FloatArray:
         """Filter a recorded sequence, sample by sample, from the current state.
 

@@ -166,6 +166,7 @@ class FilteredRegressor:
         self._correction = np.zeros((self.nv, regressor.nparams))
         self._zero_W = np.zeros((len(self.alphas), self.nv, self.dim))
         self._zero_y = np.zeros((len(self.alphas), self.nv))
+        self._output = np.zeros((len(self.alphas), self.nv * (self.dim + 1)))
 
     @property
     def n_orders(self) -> int:
@@ -198,12 +199,16 @@ class FilteredRegressor:
         q_ = as_vector(q, self.nq, "q")
         v_ = as_vector(v, self.nv, "v")
         tau = as_vector(tau_applied, self.nv, "tau_applied")
-        return self.update_trusted(q_, v_, tau)
+        W, y = self.update_trusted(q_, v_, tau)
+        return W.copy(), y.copy()
 
     def update_trusted(
         self, q: FloatArray, v: FloatArray, tau_applied: FloatArray
     ) -> tuple[FloatArray, FloatArray]:
-        """:meth:`update` without input checks, for callers that validated already."""
+        """:meth:`update` without input checks, for callers that validated already.
+
+        ``W`` and ``y`` are views of this object's buffers, overwritten by the next call.
+        """
         project = self._project
         if self._momentum_beta is not None:
             momentum_std, beta_std = self._momentum_beta(q, v)
@@ -235,7 +240,7 @@ class FilteredRegressor:
         u[:, self.dim] = tau_applied
         if self._armature is not None:
             u[:, self.dim] -= self._armature * (v - previous_v) * (1.0 / self.dt)
-        out = np.asarray(self.bank.step(u))
+        out = self.bank.step_trusted(u, self._output)
         if self.prefilter is not None:
             out = self.prefilter.step(out)
         return out[..., : self.dim], out[..., self.dim]

@@ -24,6 +24,11 @@ The beta regressor uses :math:`C^T v = \partial T/\partial q` with
 S_k`, the rate of change of joint *k*'s axis, for every body that joint *k*
 moves) and the momentum :math:`I_b V_b` of each body is linear in its
 parameters (``jointBodyRegressor`` after a pass at :math:`(q, 0, v)`).
+Called from Python that is two Pinocchio calls per body; ``momentum_beta``
+and ``beta`` instead run one compiled pass over the bodies that shares the
+kinematics (:mod:`~fracpin.regressors.momentum_kernel`, the same sums in
+world-frame twists, ~1e-15 relative from the per-body path), and keep the
+per-body path for joints that pass does not know (or ``compiled=False``).
 
 Per-joint terms. With ``friction=...`` and/or ``armature="identify"`` the
 regressors get the columns of :class:`~fracpin.regressors.joint_terms.JointTerms`
@@ -57,6 +62,7 @@ from ..robots.robot import Robot, require_robot
 from ..types import FloatArray
 from ..validation import as_array, as_vector, check_finite
 from .joint_terms import COULOMB_SMOOTHING, JointTerms
+from .momentum_kernel import describe, momentum_beta_kernel, work_array
 
 _F64 = np.dtype(np.float64)
 
@@ -81,6 +87,8 @@ class Regressor:
             or ``"identify"`` (one armature column per joint).
         coulomb_smoothing: :math:`\varepsilon` of the Coulomb sign
             :math:`\tanh(v/\varepsilon)` [rad/s] (0: exact sign).
+        compiled: Use the compiled momentum/beta pass when every joint allows it
+            (``False``: Pinocchio's per-body calls, the reference).
 
     Attributes:
         robot: The robot.
@@ -97,6 +105,7 @@ class Regressor:
         friction: str | None = None,
         armature: str = "known",
         coulomb_smoothing: float = COULOMB_SMOOTHING,
+        compiled: bool = True,
     ) -> None:
         require_robot(robot, "Regressor")
         self.robot = robot
@@ -118,6 +127,10 @@ class Regressor:
         self._dV_dq = np.zeros((nbodies, 6, robot.nv))
         self._dV_dq_T = self._dV_dq.transpose(0, 2, 1)
         self._local = np.zeros((nbodies, 6, 10))
+        # the compiled momentum/beta pass (None: a joint it does not know)
+        self._static = describe(self._model) if compiled else None
+        self._work = work_array(nbodies)
+        self._pair = np.zeros((2, robot.nv, self.nparams))
 
     # ------------------------------------------------------------ checking
     def _inputs(
@@ -227,6 +240,10 @@ class Regressor:
         names = ("q", "v")
         inputs, checked = self._inputs(q, v, names=names)
         qq, vv = inputs
+        if self._static is not None:
+            if not checked:
+                self._check_now(inputs, names)
+            return self.momentum_beta_trusted(qq, vv)[0].copy()
         Y = pin.computeJointTorqueRegressor(self._model0, self._data0, qq, self._zero, vv)
         if self._extended:
             Y = self._join(Y, self.terms.momentum(vv))
@@ -254,6 +271,8 @@ class Regressor:
         if not checked:
             self._check_now(inputs, names)
         qq, vv = inputs
+        if self._static is not None:
+            return self.momentum_beta_trusted(qq, vv)[1].copy()
         Y, _ = self._coriolis_transpose(qq, vv, with_momentum=False)
         zero = self._zero
         Y[:, : self.nrigid] -= pin.computeJointTorqueRegressor(
@@ -266,27 +285,47 @@ class Regressor:
     def momentum_beta(self, q: ArrayLike, v: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """Return ``(momentum(q, v), beta(q, v))`` in one call, sharing the kinematics.
 
-        The momentum regressor pass ``(q, 0, v)`` also leaves the body momenta
-        that the beta regressor pairs with the velocity derivatives.
+        One compiled pass over the bodies (:mod:`~fracpin.regressors.momentum_kernel`)
+        gives both; for a joint that pass does not know, the momentum regressor
+        pass ``(q, 0, v)`` also leaves the body momenta that the beta regressor
+        pairs with Pinocchio's velocity derivatives.
         """
         names = ("q", "v")
         inputs, checked = self._inputs(q, v, names=names)
         if not checked:
             self._check_now(inputs, names)
-        return self.momentum_beta_trusted(*inputs)
+        momentum, beta = self.momentum_beta_trusted(*inputs)
+        return momentum.copy(), beta.copy()
 
     def momentum_beta_trusted(self, q: FloatArray, v: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """:meth:`momentum_beta` without input checks: finite float64 vectors of the right sizes."""
+        """:meth:`momentum_beta` without input checks: finite float64 vectors of the right sizes.
+
+        Returns this regressor's own buffers, overwritten by the next call
+        (copy them to keep them).
+        """
+        pair = self._pair
+        if self._static is not None:
+            # the kernel writes the rigid-body columns (and zeroes the rest)
+            momentum_beta_kernel(self._static, q, v, pair, self._work)
+            if self._extended:
+                self._joint_columns(v, pair)
+            return pair[0], pair[1]
         beta, momentum = self._coriolis_transpose(q, v, with_momentum=True)
         assert momentum is not None
         zero = self._zero
         beta[:, : self.nrigid] -= pin.computeJointTorqueRegressor(
             self._model, self._data, q, zero, zero
         )
+        pair[0, :, : self.nrigid] = momentum
+        pair[1] = beta
         if self._extended:
-            beta[:, self.nrigid :] = self.terms.beta(v)
-            momentum = self._join(momentum, self.terms.momentum(v))
-        return momentum, beta
+            self._joint_columns(v, pair)
+        return pair[0], pair[1]
+
+    def _joint_columns(self, v: FloatArray, pair: FloatArray) -> None:
+        """Write the per-joint columns of the momentum and beta regressors into ``pair``."""
+        pair[0, :, self.nrigid :] = self.terms.momentum(v)
+        pair[1, :, self.nrigid :] = self.terms.beta(v)
 
     def _coriolis_transpose(
         self, q: FloatArray, v: FloatArray, *, with_momentum: bool

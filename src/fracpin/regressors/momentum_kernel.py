@@ -1,0 +1,257 @@
+r"""Momentum and :math:`\beta` regressors from one compiled pass over the bodies.
+
+The acceleration-free filtered regressor needs, every control step, the
+regressors of the generalised momentum :math:`p = M(q)v` and of
+:math:`\beta = C(q, v)^T v - g(q)`. Pinocchio has no regressor of
+:math:`C^T v`; from Python it costs two calls per body
+(``getJointVelocityDerivatives`` and ``jointBodyRegressor``). This module
+computes both regressors in one compiled (numba) pass that shares the
+kinematics.
+
+With world-frame twists at the origin, joint *k*'s axis :math:`S_k`, its rate
+of change :math:`\dot S_k = V_k \times S_k` and the body velocities
+:math:`V_b = \sum_{k \preceq b} S_k v_k`, for every body *b* and every joint
+*k* that moves it (:math:`k \preceq b`):
+
+.. math::
+
+    (M v)_k \mathrel{+}= S_k \cdot I_b V_b,\qquad
+    (C^T v)_k \mathrel{+}= \dot S_k \cdot I_b V_b,\qquad
+    g_k \mathrel{+}= S_k \cdot I_b a_0,
+
+where :math:`a_0 = -g` is the gravity as a base acceleration. The second is
+:math:`\partial T / \partial q_k` with :math:`T = \tfrac12\sum_b V_b \cdot I_b V_b`
+(the body-frame velocity of *b* changes with :math:`q_k` by
+:math:`X_{b0}(V_{\lambda(k)} \times S_k)`). Each pairing :math:`x \cdot I_b y`
+is linear in body *b*'s 10 parameters (Pinocchio's order
+``[m, m c, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]``, inertia about the joint frame),
+evaluated in body *b*'s frame:
+:math:`x\cdot I y = m\, x_l\cdot y_l + m c\cdot(x_l\times y_a + y_l\times x_a) + x_a^T I_o y_a`.
+
+Supported joints: every joint with one velocity coordinate that is a pure
+rotation (revolute, bounded or not — cos/sin coordinates) or a pure
+translation about a fixed axis; for any other joint :func:`describe` returns
+``None`` and :class:`~fracpin.regressors.regressor.Regressor` keeps its
+per-body Pinocchio path. Both agree to ~1e-15 relative (tests).
+
+The kernel is compiled once and cached (``numba`` ``cache=True``): the first
+import after an install pays the compilation, later ones load it.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+import pinocchio as pin
+
+from ..types import FloatArray
+
+REVOLUTE, UNBOUNDED, PRISMATIC = 0, 1, 2
+# columns of the static description, one row per body (the last row: a0)
+_PARENT, _KIND, _IQ, _IV, _AXIS, _ROT, _POS = 0, 1, 2, 3, 4, 7, 16
+_WIDTH = 19
+# columns of the per-body work rows
+_R, _P, _S, _DS, _V = 0, 9, 12, 18, 24
+_WORK = 30
+
+
+def describe(model: pin.Model) -> FloatArray | None:
+    """Return the static description the kernel needs, or ``None`` if a joint is not supported.
+
+    Args:
+        model: A Pinocchio model (fixed base).
+
+    Returns:
+        Array ``(nbodies + 1, 19)``: per body its parent, joint kind, q and v
+        indices, axis, placement in the parent joint frame (rotation, then
+        translation); the last row holds the base acceleration :math:`a_0 = -g`.
+    """
+    nb = model.njoints - 1
+    static = np.zeros((nb + 1, _WIDTH))
+    for i in range(1, model.njoints):
+        joint = model.joints[i]
+        if joint.nv != 1 or joint.nq not in (1, 2):
+            return None
+        data = joint.createData()
+        q0 = np.zeros(joint.nq)
+        q0[0] = 1.0 if joint.nq == 2 else 0.0
+        joint.calc(data, q0)
+        motion = np.asarray(data.S, dtype=float).reshape(6)
+        linear, angular = motion[:3], motion[3:]
+        if np.any(angular) and not np.any(linear):
+            kind, axis = (REVOLUTE if joint.nq == 1 else UNBOUNDED), angular
+        elif np.any(linear) and not np.any(angular) and joint.nq == 1:
+            kind, axis = PRISMATIC, linear
+        else:
+            return None
+        if not np.isclose(np.linalg.norm(axis), 1.0, rtol=0.0, atol=1e-14):
+            return None
+        row = static[i - 1]
+        row[_PARENT] = model.parents[i] - 1
+        row[_KIND] = kind
+        row[_IQ] = joint.idx_q
+        row[_IV] = joint.idx_v
+        row[_AXIS : _AXIS + 3] = axis
+        placement = model.jointPlacements[i]
+        row[_ROT : _ROT + 9] = np.asarray(placement.rotation).reshape(9)
+        row[_POS : _POS + 3] = placement.translation
+    static[nb, :6] = -np.asarray(model.gravity.vector, dtype=float)
+    return static
+
+
+def work_array(nbodies: int) -> FloatArray:
+    """Scratch memory of the kernel for ``nbodies`` bodies."""
+    return np.zeros((nbodies + 5, _WORK))
+
+
+@numba.njit(cache=True, inline="always")
+def _pair(x: FloatArray, y: FloatArray, out: FloatArray, row: int, col: int, sign: float) -> None:
+    """``out[row, col:col+10] += sign * (x . I y)`` regressor, x and y body-frame motions."""
+    xl0, xl1, xl2, xa0, xa1, xa2 = x[0], x[1], x[2], x[3], x[4], x[5]
+    yl0, yl1, yl2, ya0, ya1, ya2 = y[0], y[1], y[2], y[3], y[4], y[5]
+    out[row, col] += sign * (xl0 * yl0 + xl1 * yl1 + xl2 * yl2)
+    out[row, col + 1] += sign * (xl1 * ya2 - xl2 * ya1 + yl1 * xa2 - yl2 * xa1)
+    out[row, col + 2] += sign * (xl2 * ya0 - xl0 * ya2 + yl2 * xa0 - yl0 * xa2)
+    out[row, col + 3] += sign * (xl0 * ya1 - xl1 * ya0 + yl0 * xa1 - yl1 * xa0)
+    out[row, col + 4] += sign * (xa0 * ya0)
+    out[row, col + 5] += sign * (xa0 * ya1 + xa1 * ya0)
+    out[row, col + 6] += sign * (xa1 * ya1)
+    out[row, col + 7] += sign * (xa0 * ya2 + xa2 * ya0)
+    out[row, col + 8] += sign * (xa1 * ya2 + xa2 * ya1)
+    out[row, col + 9] += sign * (xa2 * ya2)
+
+
+@numba.njit(cache=True, inline="always")
+def _to_body(w: FloatArray, x: FloatArray, out: FloatArray) -> None:
+    """``out = X_b0 x``: a world twist at the origin in body frame ``w`` (R, p)."""
+    a0, a1, a2 = x[3], x[4], x[5]
+    l0 = x[0] + a1 * w[_P + 2] - a2 * w[_P + 1]
+    l1 = x[1] + a2 * w[_P] - a0 * w[_P + 2]
+    l2 = x[2] + a0 * w[_P + 1] - a1 * w[_P]
+    for r in range(3):
+        c0, c1, c2 = w[_R + r], w[_R + 3 + r], w[_R + 6 + r]  # column r of R
+        out[r] = c0 * l0 + c1 * l1 + c2 * l2
+        out[3 + r] = c0 * a0 + c1 * a1 + c2 * a2
+
+
+@numba.njit(cache=True)
+def _kinematics(static: FloatArray, q: FloatArray, v: FloatArray, work: FloatArray) -> None:
+    """Placements, axes, axis rates and velocities of every body (world frame)."""
+    nb = static.shape[0] - 1
+    local = work[nb]  # 9 + 3: placement of the joint frame in the parent frame
+    for i in range(nb):
+        s = static[i]
+        w = work[i]
+        kind = int(s[_KIND])
+        iq = int(s[_IQ])
+        ax0, ax1, ax2 = s[_AXIS], s[_AXIS + 1], s[_AXIS + 2]
+        if kind == PRISMATIC:
+            d = q[iq]
+            for r in range(3):
+                local[3 * r] = s[_ROT + 3 * r]
+                local[3 * r + 1] = s[_ROT + 3 * r + 1]
+                local[3 * r + 2] = s[_ROT + 3 * r + 2]
+                local[9 + r] = s[_POS + r] + d * (
+                    s[_ROT + 3 * r] * ax0 + s[_ROT + 3 * r + 1] * ax1 + s[_ROT + 3 * r + 2] * ax2
+                )
+        else:
+            if kind == REVOLUTE:
+                c = np.cos(q[iq])
+                sn = np.sin(q[iq])
+            else:
+                c = q[iq]
+                sn = q[iq + 1]
+            t = 1.0 - c
+            j00 = c + t * ax0 * ax0
+            j01 = t * ax0 * ax1 - sn * ax2
+            j02 = t * ax0 * ax2 + sn * ax1
+            j10 = t * ax0 * ax1 + sn * ax2
+            j11 = c + t * ax1 * ax1
+            j12 = t * ax1 * ax2 - sn * ax0
+            j20 = t * ax0 * ax2 - sn * ax1
+            j21 = t * ax1 * ax2 + sn * ax0
+            j22 = c + t * ax2 * ax2
+            for r in range(3):
+                a, b, e = s[_ROT + 3 * r], s[_ROT + 3 * r + 1], s[_ROT + 3 * r + 2]
+                local[3 * r] = a * j00 + b * j10 + e * j20
+                local[3 * r + 1] = a * j01 + b * j11 + e * j21
+                local[3 * r + 2] = a * j02 + b * j12 + e * j22
+                local[9 + r] = s[_POS + r]
+        parent = int(s[_PARENT])
+        if parent < 0:
+            for r in range(12):
+                w[_R + r] = local[r]
+            for r in range(6):
+                w[_V + r] = 0.0
+        else:
+            pw = work[parent]
+            for r in range(3):
+                a, b, e = pw[_R + 3 * r], pw[_R + 3 * r + 1], pw[_R + 3 * r + 2]
+                for col in range(3):
+                    w[_R + 3 * r + col] = a * local[col] + b * local[3 + col] + e * local[6 + col]
+                w[_P + r] = pw[_P + r] + a * local[9] + b * local[10] + e * local[11]
+            for r in range(6):
+                w[_V + r] = pw[_V + r]
+        w0 = w[_R] * ax0 + w[_R + 1] * ax1 + w[_R + 2] * ax2
+        w1 = w[_R + 3] * ax0 + w[_R + 4] * ax1 + w[_R + 5] * ax2
+        w2 = w[_R + 6] * ax0 + w[_R + 7] * ax1 + w[_R + 8] * ax2
+        if kind == PRISMATIC:
+            w[_S], w[_S + 1], w[_S + 2] = w0, w1, w2
+            w[_S + 3], w[_S + 4], w[_S + 5] = 0.0, 0.0, 0.0
+        else:  # a rotation about the line through p: linear part p x w
+            p0, p1, p2 = w[_P], w[_P + 1], w[_P + 2]
+            w[_S], w[_S + 1], w[_S + 2] = p1 * w2 - p2 * w1, p2 * w0 - p0 * w2, p0 * w1 - p1 * w0
+            w[_S + 3], w[_S + 4], w[_S + 5] = w0, w1, w2
+        vi = v[int(s[_IV])]
+        for r in range(6):
+            w[_V + r] += w[_S + r] * vi
+        # dS = V x S (motion cross product)
+        lv0, lv1, lv2 = w[_V], w[_V + 1], w[_V + 2]
+        av0, av1, av2 = w[_V + 3], w[_V + 4], w[_V + 5]
+        ls0, ls1, ls2 = w[_S], w[_S + 1], w[_S + 2]
+        as0, as1, as2 = w[_S + 3], w[_S + 4], w[_S + 5]
+        w[_DS] = av1 * ls2 - av2 * ls1 + lv1 * as2 - lv2 * as1
+        w[_DS + 1] = av2 * ls0 - av0 * ls2 + lv2 * as0 - lv0 * as2
+        w[_DS + 2] = av0 * ls1 - av1 * ls0 + lv0 * as1 - lv1 * as0
+        w[_DS + 3] = av1 * as2 - av2 * as1
+        w[_DS + 4] = av2 * as0 - av0 * as2
+        w[_DS + 5] = av0 * as1 - av1 * as0
+
+
+@numba.njit("void(f8[:, ::1], f8[:], f8[:], f8[:, :, ::1], f8[:, ::1])", cache=True, nogil=True)
+def momentum_beta_kernel(
+    static: FloatArray, q: FloatArray, v: FloatArray, out: FloatArray, work: FloatArray
+) -> None:
+    r"""Write the regressors of :math:`M v` and :math:`C^T v - g` into ``out[0]`` and ``out[1]``.
+
+    Args:
+        static: :func:`describe` of the model.
+        q: Configuration ``(nq,)`` (finite, right size: not checked).
+        v: Velocity ``(nv,)`` [rad/s or m/s] (finite, right size: not checked).
+        out: ``(2, nv, 10 nbodies)``, overwritten.
+        work: :func:`work_array` of the model.
+    """
+    nb = static.shape[0] - 1
+    _kinematics(static, q, v, work)
+    momentum, beta = out[0], out[1]
+    momentum[:] = 0.0
+    beta[:] = 0.0
+    velocity, gravity, axis, rate = work[nb + 1], work[nb + 2], work[nb + 3], work[nb + 4]
+    for b in range(nb):
+        w = work[b]
+        col = 10 * b
+        _to_body(w, w[_V : _V + 6], velocity)
+        _to_body(w, static[nb], gravity)
+        k = b
+        while k >= 0:
+            wk = work[k]
+            row = int(static[k, _IV])
+            _to_body(w, wk[_S : _S + 6], axis)
+            _to_body(w, wk[_DS : _DS + 6], rate)
+            _pair(axis, velocity, momentum, row, col, 1.0)
+            _pair(rate, velocity, beta, row, col, 1.0)
+            _pair(axis, gravity, beta, row, col, -1.0)
+            k = int(static[k, _PARENT])
+
+
+__all__ = ["describe", "momentum_beta_kernel", "work_array"]
