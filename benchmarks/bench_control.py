@@ -2,19 +2,30 @@
 
 For the 2-link arm, UR5 and Panda with base parameters, and for one order
 and a bank of three, prints the microseconds per ``update`` of the composite
-controller (least-squares gain), the floor of the Pinocchio calls behind the
-regressors it needs each step (see :func:`pinocchio_floor`), the same
-regressors through :class:`fracpin.Regressor`, and
-the ratio update / floor. All numbers are the best of several repeats of
-the process CPU time (``time.process_time``, so time spent descheduled on a
-loaded machine is not counted), in one run, so ratios are comparable. Last, the wall
-time per simulated second of the paper's case (dt = 2e-4 s, the bank of 3).
+controller (least-squares gain) and two floors:
 
-Run: ``.venv/bin/python benchmarks/bench_control.py``
+- ``pin floor``: the stock Pinocchio calls behind the regressors an update
+  needs (see :func:`pinocchio_floor`: the two torque regressors of the
+  Slotine–Li regressor, and the per-body calls, momentum and gravity
+  regressors behind ``momentum`` and ``beta``), the reference of issue 16;
+- ``SL floor``: the two torque-regressor calls that the update still makes
+  (the momentum and ``beta`` regressors now come from a compiled pass).
+
+Then the ratio update / pin floor, a profile of one update of Panda with the
+bank of 3 (each stage timed alone on a copy of the controller in the same
+state), and the wall time per simulated second of the paper's case
+(dt = 2e-4 s, the bank of 3, plant included). All numbers are the best of
+several repeats of the process CPU time (``time.process_time``, so time spent
+descheduled on a loaded machine is not counted), in one run, so ratios are
+comparable; the paper's case is wall time.
+
+Run: ``.venv/bin/python benchmarks/bench_control.py [--quick]``
 """
 
 from __future__ import annotations
 
+import argparse
+import copy
 import time
 from collections.abc import Callable
 
@@ -66,6 +77,18 @@ def pinocchio_floor(robot: fp.Robot, q: np.ndarray, v: np.ndarray) -> Callable[[
     return calls
 
 
+def slotine_li_floor(robot: fp.Robot, q: np.ndarray, v: np.ndarray) -> Callable[[], None]:
+    """The two torque-regressor calls of the Slotine–Li regressor (what an update still calls)."""
+    model, data = robot.model, robot.model.createData()
+    z = np.zeros(robot.nv)
+
+    def calls() -> None:
+        pin.computeJointTorqueRegressor(model, data, q, v, v)
+        pin.computeJointTorqueRegressor(model, data, q, v, z)
+
+    return calls
+
+
 def regressor_calls(robot: fp.Robot, q: np.ndarray, v: np.ndarray) -> Callable[[], None]:
     """The same regressors through fracpin.Regressor."""
     reg = fp.Regressor(robot)
@@ -77,30 +100,77 @@ def regressor_calls(robot: fp.Robot, q: np.ndarray, v: np.ndarray) -> Callable[[
     return calls
 
 
-def controller_update(robot: fp.Robot, alphas: list[float]) -> Callable[[], None]:
-    """One composite update along a slowly moving state (filters and estimate evolve)."""
-    ctrl = fp.CompositeAdaptiveController(
+def _controller(robot: fp.Robot, alphas: list[float]) -> fp.CompositeAdaptiveController:
+    return fp.CompositeAdaptiveController(
         robot, 20.0, 50.0, 1.0, 120.0, alphas=alphas, dt=DT, gain="least_squares"
     )
+
+
+def controller_update(
+    robot: fp.Robot,
+    alphas: list[float],
+    controller: fp.CompositeAdaptiveController | None = None,
+) -> Callable[[], None]:
+    """One composite update along a slowly moving state (filters and estimate evolve).
+
+    The states along the path are computed beforehand (the first version of
+    this benchmark integrated the configuration inside the timed call, ~5 µs).
+    """
+    ctrl = _controller(robot, alphas) if controller is None else controller
     rng = np.random.default_rng(0)
     q0 = robot.random_configuration(rng)
     v = 0.3 * rng.standard_normal(robot.nv)
     zero = np.zeros(robot.nv)
+    # the states, computed before: the timing is the update's alone
+    path = [robot.integrate(q0, k * DT * v) for k in range(1000)]
     state = {"k": 0}
 
     def call() -> None:
         k = state["k"]
         state["k"] = k + 1
-        q = robot.integrate(q0, (k % 1000) * DT * v)
-        ctrl.update(k * DT, q, v, q0, zero, zero)
+        ctrl.update(k * DT, path[k % 1000], v, q0, zero, zero)
 
     for _ in range(200):  # warm-up, filters out of rest
         call()
     return call
 
 
-def paper_wall_time(duration: float = 1.0) -> float:
-    """Wall time per simulated second of the paper's case, bank of 3, dt = 2e-4 [s]."""
+def profile(robot: fp.Robot, alphas: list[float], calls: int) -> list[tuple[str, float]]:
+    """Microseconds of each stage of one update, each timed alone on a warmed-up copy."""
+    ctrl = _controller(robot, alphas)
+    update = controller_update(robot, alphas, ctrl)
+    total = best_time(update, calls)
+    rng = np.random.default_rng(0)
+    q = robot.random_configuration(rng)
+    v = 0.3 * rng.standard_normal(robot.nv)
+    zero = np.zeros(robot.nv)
+    work = copy.deepcopy(ctrl)
+    ref = work.surface(q, v, q, zero, zero)
+    Y = work.sl_regressor(ref)
+    Yts = Y.T @ ref.s
+    W_all, y_all = (a.copy() for a in work.filtered.update_trusted(ref.q, ref.v, zero))
+    u = np.ascontiguousarray(work.filtered._input)
+    out = np.zeros_like(work.filtered._output)
+    theta = work.theta
+    stages = [
+        ("sliding surface, reference", lambda: work.surface(q, v, q, zero, zero)),
+        ("Slotine-Li regressor (2 Pinocchio calls)", lambda: work.sl_regressor(ref)),
+        (
+            "momentum + beta regressors (compiled)",
+            lambda: work.regressor.momentum_beta_trusted(ref.q, ref.v),
+        ),
+        ("filter bank step (compiled)", lambda: work.filtered.bank.step_trusted(u, out)),
+        ("order selection", lambda: work.selector.update(0.0, W_all)),
+        ("gain step (compiled)", lambda: work.adaptation.step(theta, Yts, W_all[0], y_all[0])),
+    ]
+    timed = [(name, best_time(function, calls)) for name, function in stages]
+    timed.append(("projection, torque, diagnostics, glue", total - sum(t for _, t in timed)))
+    timed.append(("total update", total))
+    return timed
+
+
+def paper_wall_time(duration: float = 1.0) -> tuple[float, float]:
+    """Wall and CPU time per simulated second of the paper's case, bank of 3, dt = 2e-4 [s]."""
     robot = fp.load_robot("planar_2link")
     ctrl = fp.CompositeAdaptiveController(
         robot,
@@ -114,16 +184,24 @@ def paper_wall_time(duration: float = 1.0) -> float:
         theta0=paper.THETA0,
     )
     traj = fp.trajectories.Cosine(paper.TRAJECTORY_AMPLITUDE, paper.TRAJECTORY_FREQUENCY)
-    start = time.perf_counter()
+    fp.simulate(robot, ctrl, traj, duration=0.01, dt=DT, progress=False)  # warm-up
+    start, cpu = time.perf_counter(), time.process_time()
     fp.simulate(robot, ctrl, traj, duration=duration, dt=DT, progress=False)
-    return (time.perf_counter() - start) / duration
+    return (time.perf_counter() - start) / duration, (time.process_time() - cpu) / duration
 
 
 def main() -> None:
-    """Print the table."""
+    """Print the table, the profile and the paper's case."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="fewer calls per timing")
+    parser.add_argument(
+        "--table-only", action="store_true", help="the table alone (also runs on older fracpin)"
+    )
+    args = parser.parse_args()
+    calls = 300 if args.quick else 2000
     header = (
         f"{'robot':<13} {'dim':>4} {'orders':<9} {'update us':>10} {'pin floor us':>13}"
-        f" {'Regressor us':>13} {'update/floor':>13}"
+        f" {'SL floor us':>12} {'update/floor':>13}"
     )
     print(header)
     print("-" * len(header))
@@ -132,18 +210,31 @@ def main() -> None:
         rng = np.random.default_rng(1)
         q = robot.random_configuration(rng)
         v = rng.standard_normal(robot.nv)
-        floor = best_time(pinocchio_floor(robot, q, v), 2000)
-        through = best_time(regressor_calls(robot, q, v), 2000)
+        floor = best_time(pinocchio_floor(robot, q, v), calls)
+        sl_floor = best_time(slotine_li_floor(robot, q, v), calls)
         dim = fp.BaseParameters(robot).dim
         for label, alphas in BANKS.items():
-            update = best_time(controller_update(robot, alphas), 1000)
+            update = best_time(controller_update(robot, alphas), calls // 2)
             print(
                 f"{name:<13} {dim:>4} {label:<9} {update:>10.1f} {floor:>13.1f}"
-                f" {through:>13.1f} {update / floor:>13.2f}"
+                f" {sl_floor:>12.1f} {update / floor:>13.2f}"
             )
-    wall = paper_wall_time()
+    if args.table_only:
+        return
+    print("\nprofile: panda, 3 orders, least squares (us)")
+    stages = profile(fp.load_robot("panda"), BANKS["3 orders"], calls // 2)
+    for stage, us in stages:
+        print(f"  {stage:<42} {us:>7.1f}")
+    total = stages[-1][1]
+    pinocchio = stages[1][1]
     print(
-        f"\npaper case (bank of 3, dt = {DT:g} s): {wall:.2f} s of wall time per simulated second"
+        f"  what limits it: the 2 Pinocchio torque-regressor calls are {pinocchio / total:.0%}"
+        " of the update; the rest is Python glue around compiled kernels"
+    )
+    wall, cpu = paper_wall_time(0.2 if args.quick else 1.0)
+    print(
+        f"\npaper case (bank of 3, dt = {DT:g} s, plant included): {wall:.3f} s of wall time"
+        f" ({cpu:.3f} s of CPU time) per simulated second"
     )
 
 

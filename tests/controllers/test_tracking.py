@@ -57,3 +57,21 @@ def test_wrong_size_is_named() -> None:
     with pytest.raises(fp.DimensionError) as info:
         surface(robot.neutral(), z, z, z, z)  # q_d given in tangent size
     assert info.value.name == "q_d"
+
+
+def test_compiled_fast_path_equals_numpy_arithmetic() -> None:
+    """The compiled surface gives bit for bit the numpy reference motion; lists still work."""
+    robot = fp.load_robot("ur5")
+    surface = SlidingSurface(robot, [3.0, 4.0, 5.0, 6.0, 7.0, 8.0])
+    assert surface._compiled
+    rng = np.random.default_rng(12)
+    q, v, q_d, v_d, a_d = rng.standard_normal((5, robot.nv))
+    fast = surface(q, v, q_d, v_d, a_d)
+    slow = surface._compute(q, v, q_d, v_d, a_d)
+    for name in ("e", "e_dot", "s", "v_r", "a_r"):
+        np.testing.assert_array_equal(getattr(fast, name), getattr(slow, name), err_msg=name)
+    listed = surface(q.tolist(), v.tolist(), q_d.tolist(), v_d.tolist(), a_d.tolist())
+    np.testing.assert_array_equal(listed.s, slow.s)
+    later = surface(q_d, v_d, q, v, a_d)  # a new call does not overwrite the last state
+    assert not np.shares_memory(later.s, fast.s)
+    np.testing.assert_array_equal(fast.s, slow.s)

@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
@@ -55,6 +56,40 @@ class TrackingState:
     a_r: FloatArray
 
 
+@numba.njit("i8(f8[:], f8[:], f8[:], f8[:], f8[:], f8[::1], f8[:, ::1])", cache=True, nogil=True)
+def _surface_kernel(
+    q: FloatArray,
+    v: FloatArray,
+    q_d: FloatArray,
+    v_d: FloatArray,
+    a_d: FloatArray,
+    lam: FloatArray,
+    out: FloatArray,
+) -> int:
+    """Rows of ``out``: e, e_dot, s, v_r, a_r with a diagonal gain ``lam`` (vector space).
+
+    The same elementwise arithmetic as :meth:`SlidingSurface._compute`.
+    Returns 0, 1 if a size is wrong, 2 if ``s`` or ``a_r`` is not finite.
+    """
+    n = lam.size
+    if q.size != n or v.size != n or q_d.size != n or v_d.size != n or a_d.size != n:
+        return 1
+    total = 0.0
+    for i in range(n):
+        e = q[i] - q_d[i]
+        e_dot = v[i] - v_d[i]
+        lam_e = lam[i] * e
+        s = e_dot + lam_e
+        a_r = a_d[i] - lam[i] * e_dot
+        out[0, i] = e
+        out[1, i] = e_dot
+        out[2, i] = s
+        out[3, i] = v_d[i] - lam_e
+        out[4, i] = a_r
+        total += s * s + a_r * a_r
+    return 0 if np.isfinite(total) else 2
+
+
 class SlidingSurface:
     r"""Computes :class:`TrackingState` for a robot and a gain :math:`\Lambda`.
 
@@ -76,6 +111,8 @@ class SlidingSurface:
         # where pin.difference is the plain difference.
         self._euclidean = self.nq == self.nv
         self._model = robot.model
+        # vector space and diagonal gain: one compiled call (_surface_kernel)
+        self._compiled = self._euclidean and self._diagonal is not None
 
     def _lam(self, x: FloatArray) -> FloatArray:
         if self._diagonal is not None:
@@ -116,9 +153,19 @@ class SlidingSurface:
         Fast path: for well-formed float vectors, finiteness is tested once on
         the results (a NaN or infinity in any input reaches ``s`` or ``a_r``);
         only when that test fails are the inputs checked one by one, so the
-        error names the culprit.
+        error names the culprit. On a vector space with a diagonal gain the
+        fast path is one compiled call, with the same arithmetic.
         """
-        if self._well_formed(q, v, q_d, v_d, a_d):
+        if self._compiled:
+            rows = np.empty((5, self.nv))
+            try:
+                status = _surface_kernel(q, v, q_d, v_d, a_d, self._diagonal, rows)
+            except TypeError:  # not float64 vectors: the checked path below
+                status = 1
+            if status == 0:
+                e, e_dot, s, v_r, a_r = rows
+                return TrackingState(q=q, v=v, e=e, e_dot=e_dot, s=s, v_r=v_r, a_r=a_r)  # type: ignore[arg-type]
+        elif self._well_formed(q, v, q_d, v_d, a_d):
             ref = self._compute(q, v, q_d, v_d, a_d)  # type: ignore[arg-type]
             if math.isfinite(ref.s @ ref.s + ref.a_r @ ref.a_r):
                 return ref
