@@ -33,7 +33,6 @@ import numpy as np
 import pinocchio as pin
 
 import fracpin as fp
-from fracpin.studies import paper
 
 DT = 2e-4
 REPEATS = 5
@@ -172,6 +171,7 @@ def profile(robot: fp.Robot, alphas: list[float], calls: int) -> list[tuple[str,
 def paper_wall_time(duration: float = 1.0) -> tuple[float, float]:
     """Wall and CPU time per simulated second of the paper's case, bank of 3, dt = 2e-4 [s]."""
     robot = fp.load_robot("planar_2link")
+    paper = fp.paper
     ctrl = fp.CompositeAdaptiveController(
         robot,
         paper.LAMBDA,

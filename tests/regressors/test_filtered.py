@@ -309,3 +309,51 @@ def test_reused_velocity_buffer_keeps_the_armature_term():
         np.testing.assert_array_equal(W_r, W)
         np.testing.assert_array_equal(y_r, y)
         q_buf[:] = v_buf[:] = tau_buf[:] = 7.0  # the caller reuses the buffers
+
+
+def test_compiled_input_equals_numpy_path_bit_for_bit(paper_run) -> None:
+    """Base parameters: the compiled projection and differences give the numpy path's W, y."""
+    robot, run = paper_run
+    fast = FilteredRegressor(robot, None, ALPHAS, paper.LAM_F, DT)
+    slow = FilteredRegressor(robot, None, ALPHAS, paper.LAM_F, DT)
+    slow._compiled = False
+    assert fast._compiled
+    for k in range(300):
+        tau = run.tau[k - 1] if k else np.zeros(robot.nv)
+        W1, y1 = fast.update(run.q[k], run.v[k], tau)
+        W2, y2 = slow.update(run.q[k], run.v[k], tau)
+        np.testing.assert_array_equal(W1, W2)
+        np.testing.assert_array_equal(y1, y2)
+        if k == 150:
+            fast.reset()
+            slow.reset()
+
+
+@pytest.mark.parametrize("armature", ["identify", "known"])
+def test_compiled_input_with_friction_equals_numpy_path_bit_for_bit(friction_run, armature) -> None:
+    """With friction (Coulomb period mean) and armature columns, too: the numpy path's W, y."""
+    robot, run = friction_run
+    options = {"friction": "viscous+coulomb+offset", "armature": armature}
+    fast = FilteredRegressor(robot, None, ALPHAS, paper.LAM_F, DT, **options)
+    slow = FilteredRegressor(robot, None, ALPHAS, paper.LAM_F, DT, **options)
+    reference = FilteredRegressor(
+        robot, None, ALPHAS, paper.LAM_F, DT,
+        regressor=fp.Regressor(robot, compiled=False, **options),
+    )  # fmt: skip
+    slow._compiled = False
+    reference._compiled = False
+    assert fast._compiled and fast.regressor._static is not None
+    for k in range(300):
+        tau = run.tau[k - 1] if k else np.zeros(robot.nv)
+        W1, y1 = fast.update(run.q[k], run.v[k], tau)
+        W2, y2 = slow.update(run.q[k], run.v[k], tau)
+        W3, y3 = reference.update(run.q[k], run.v[k], tau)
+        np.testing.assert_array_equal(W1, W2)
+        np.testing.assert_array_equal(y1, y2)
+        # Pinocchio's per-body path: the same sums in another order
+        np.testing.assert_allclose(W1, W3, rtol=0, atol=1e-9 * max(1.0, np.abs(W3).max()))
+        np.testing.assert_allclose(y1, y3, rtol=0, atol=1e-9 * max(1.0, np.abs(y3).max()))
+        if k == 150:
+            fast.reset()
+            slow.reset()
+            reference.reset()

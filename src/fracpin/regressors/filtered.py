@@ -67,7 +67,8 @@ from ..fractional.prefilter import Prefilter
 from ..robots.robot import Robot, require_robot
 from ..types import FloatArray
 from ..validation import as_orders, as_vector, check_choice, positive_scalar
-from .parametrization import projector, resolve_model
+from .momentum_kernel import filter_input_columns
+from .parametrization import projector, resolve_model, selected_columns
 from .regressor import Regressor
 
 
@@ -156,6 +157,12 @@ class FilteredRegressor:
             None if self.cutoff is None else Prefilter(self.cutoff, self.dt, prefilter_order)
         )
         self._input = np.zeros((self.nv, self.dim + 1))
+        # base parameters with the compiled momentum/beta pass: one compiled call
+        # for the projection and the differences (filter_input_columns)
+        self._columns = selected_columns(self.parametrization)
+        self._compiled = self._columns is not None and self._momentum_beta is not None
+        self._last = np.zeros((self.nv, self.dim))
+        self._started = False
         self._previous: FloatArray | None = None
         known = np.asarray(robot.armature, dtype=float)
         terms = regressor.terms
@@ -179,6 +186,7 @@ class FilteredRegressor:
         if self.prefilter is not None:
             self.prefilter.reset()
         self._previous = None
+        self._started = False
 
     def update(
         self, q: ArrayLike, v: ArrayLike, tau_applied: ArrayLike
@@ -209,6 +217,8 @@ class FilteredRegressor:
 
         ``W`` and ``y`` are views of this object's buffers, overwritten by the next call.
         """
+        if self._compiled:
+            return self._update_compiled(q, v, tau_applied)
         project = self._project
         if self._momentum_beta is not None:
             momentum_std, beta_std = self._momentum_beta(q, v)
@@ -224,19 +234,28 @@ class FilteredRegressor:
         previous_v = self._previous_v
         self._previous_v = v.copy()  # the caller may reuse its velocity buffer
         if previous is None:
-            self.bank.reset()
-            if self.prefilter is not None:
-                self.prefilter.reset()
-            return self._zero_W.copy(), self._zero_y.copy()
+            return self._restart()
         u = self._input
         head = u[:, : self.dim]
         np.subtract(momentum, beta, out=head)
         head -= previous
         if self._coulomb:
             # exact mean of the Coulomb sign over the period (linear velocity), not its trapezoid
-            correction = self._correction
-            correction[:, self._nrigid :] = self.regressor.terms.period_correction(previous_v, v)
-            head += project(correction)
+            head += project(self._coulomb_correction(previous_v, v))
+        return self._filter(v, previous_v, tau_applied)
+
+    def _restart(self) -> tuple[FloatArray, FloatArray]:
+        """First sample: filters at rest, zero outputs."""
+        self.bank.reset()
+        if self.prefilter is not None:
+            self.prefilter.reset()
+        return self._zero_W.copy(), self._zero_y.copy()
+
+    def _filter(
+        self, v: FloatArray, previous_v: FloatArray, tau_applied: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
+        """Complete the input (torque, known armature), filter it, split it into ``W, y``."""
+        u = self._input
         u[:, self.dim] = tau_applied
         if self._armature is not None:
             u[:, self.dim] -= self._armature * (v - previous_v) * (1.0 / self.dt)
@@ -244,6 +263,33 @@ class FilteredRegressor:
         if self.prefilter is not None:
             out = self.prefilter.step(out)
         return out[..., : self.dim], out[..., self.dim]
+
+    def _update_compiled(
+        self, q: FloatArray, v: FloatArray, tau_applied: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
+        """:meth:`update_trusted` for base parameters: the same arithmetic, fewer calls."""
+        assert self._momentum_beta is not None
+        assert self._columns is not None
+        momentum, beta = self._momentum_beta(q, v)
+        first = not self._started
+        filter_input_columns(
+            momentum, beta, self._columns, 1.0 / self.dt, self._last, self._input[:, : self.dim],
+            first,
+        )  # fmt: skip
+        previous_v = self._previous_v
+        self._previous_v = v.copy()
+        if first:
+            self._started = True
+            return self._restart()
+        if self._coulomb:  # the exact period mean of the Coulomb sign, as the numpy path
+            self._input[:, : self.dim] += self._coulomb_correction(previous_v, v)[:, self._columns]
+        return self._filter(v, previous_v, tau_applied)
+
+    def _coulomb_correction(self, previous_v: FloatArray, v: FloatArray) -> FloatArray:
+        """Standard columns of the Coulomb period mean minus its trapezoid (rigid ones zero)."""
+        correction = self._correction
+        correction[:, self._nrigid :] = self.regressor.terms.period_correction(previous_v, v)
+        return correction
 
 
 __all__ = [

@@ -43,6 +43,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 import pinocchio as pin
+from numpy.typing import NDArray
 
 from ..types import FloatArray
 
@@ -218,7 +219,7 @@ def _kinematics(static: FloatArray, q: FloatArray, v: FloatArray, work: FloatArr
         w[_DS + 5] = av0 * as1 - av1 * as0
 
 
-@numba.njit("void(f8[:, ::1], f8[:], f8[:], f8[:, :, ::1], f8[:, ::1])", cache=True, nogil=True)
+@numba.njit("void(f8[:, ::1], f8[:], f8[:], f8[:, :, :], f8[:, ::1])", cache=True, nogil=True)
 def momentum_beta_kernel(
     static: FloatArray, q: FloatArray, v: FloatArray, out: FloatArray, work: FloatArray
 ) -> None:
@@ -254,4 +255,42 @@ def momentum_beta_kernel(
             k = int(static[k, _PARENT])
 
 
-__all__ = ["describe", "momentum_beta_kernel", "work_array"]
+@numba.njit(
+    "void(f8[:, :], f8[:, :], i8[::1], f8, f8[:, ::1], f8[:, :], b1)", cache=True, nogil=True
+)
+def filter_input_columns(
+    momentum: FloatArray,
+    beta: FloatArray,
+    columns: NDArray[np.int64],
+    inv_dt: float,
+    previous: FloatArray,
+    head: FloatArray,
+    first: bool,
+) -> None:
+    r"""The filter input of the acceleration-free regressor, base parameters (a column gather).
+
+    With :math:`Y_p` = ``momentum[:, columns]`` and :math:`Y_b` = ``beta[:, columns]``:
+    ``head = (Y_p/dt - Y_b/2) - previous``, then ``previous = Y_p/dt + Y_b/2``
+    (only the latter at the first sample). The arithmetic of the numpy path.
+
+    Args:
+        momentum: Momentum regressor ``(nv, nparams)``.
+        beta: Beta regressor ``(nv, nparams)``.
+        columns: The parameters' columns ``(dim,)``.
+        inv_dt: :math:`1/dt` [1/s].
+        previous: ``(Y_p/dt + Y_b/2)`` of the last sample ``(nv, dim)``, updated.
+        head: Written ``(nv, dim)`` (not at the first sample).
+        first: First sample (no previous one).
+    """
+    nv, dim = previous.shape
+    for j in range(nv):
+        for a in range(dim):
+            c = columns[a]
+            m = momentum[j, c] * inv_dt
+            b = beta[j, c] * 0.5
+            if not first:
+                head[j, a] = (m - b) - previous[j, a]
+            previous[j, a] = m + b
+
+
+__all__ = ["describe", "filter_input_columns", "momentum_beta_kernel", "work_array"]

@@ -27,7 +27,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 import scipy.linalg
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from ..errors import DimensionError, ParameterError
 from ..robots.robot import Robot, require_robot
@@ -330,15 +330,12 @@ def projector(parametrization: Any) -> Callable[[FloatArray], FloatArray]:
     selection matrix); other linear parametrizations multiply by their
     projection matrix; anything else falls back on ``project``.
     """
+    selection = selected_columns(parametrization)
+    if selection is not None:
+        return lambda Y: Y[:, selection]
     matrix = getattr(parametrization, "projection", None)
     if isinstance(matrix, np.ndarray) and matrix.ndim == 2:
         E = np.asarray(matrix, dtype=float)
-        columns = np.flatnonzero(E.any(axis=1))
-        selection = np.argmax(E, axis=0)
-        if np.array_equal(E[selection, np.arange(E.shape[1])], np.ones(E.shape[1])) and (
-            np.count_nonzero(E) == E.shape[1] == columns.size
-        ):
-            return lambda Y: Y[:, selection]
         return lambda Y: Y @ E
     return lambda Y: np.asarray(parametrization.project(Y), dtype=float)
 
@@ -352,6 +349,26 @@ def regressor_for(robot: Robot, parametrization: object) -> Regressor:
     if isinstance(terms, JointTerms):
         return Regressor(robot, **terms.options())
     return Regressor(robot)
+
+
+def selected_columns(parametrization: Any) -> NDArray[np.int64] | None:
+    """Return the standard columns a parametrization keeps, if it only selects columns.
+
+    Returns:
+        ``(dim,)`` indices when the projection matrix has one 1 per column
+        and nothing else (base parameters), else ``None``.
+    """
+    matrix = getattr(parametrization, "projection", None)
+    if not (isinstance(matrix, np.ndarray) and matrix.ndim == 2):
+        return None
+    E = np.asarray(matrix, dtype=float)
+    columns = np.flatnonzero(E.any(axis=1))
+    selection = np.argmax(E, axis=0)
+    if np.array_equal(E[selection, np.arange(E.shape[1])], np.ones(E.shape[1])) and (
+        np.count_nonzero(E) == E.shape[1] == columns.size
+    ):
+        return np.ascontiguousarray(selection, dtype=np.int64)
+    return None
 
 
 def resolve_parametrization(
@@ -457,5 +474,6 @@ __all__ = [
     "resolve_model",
     "resolve_parametrization",
     "sample_states",
+    "selected_columns",
     "standard_names",
 ]
