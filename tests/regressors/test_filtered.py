@@ -357,3 +357,19 @@ def test_compiled_input_with_friction_equals_numpy_path_bit_for_bit(friction_run
             fast.reset()
             slow.reset()
             reference.reset()
+
+
+def test_compiled_input_with_a_projection_matrix(paper_run) -> None:
+    """The paper's 4 parameters (a projection matrix): compiled W, y equal numpy's to rounding."""
+    robot, run = paper_run
+    param = paper.paper_parametrization(robot)
+    fast = FilteredRegressor(robot, param, ALPHAS, paper.LAM_F, DT)
+    slow = FilteredRegressor(robot, param, ALPHAS, paper.LAM_F, DT)
+    slow._compiled = False
+    assert fast._matrix is not None
+    for k in range(300):
+        tau = run.tau[k - 1] if k else np.zeros(robot.nv)
+        W1, y1 = fast.update(run.q[k], run.v[k], tau)
+        W2, y2 = slow.update(run.q[k], run.v[k], tau)
+        np.testing.assert_allclose(W1, W2, rtol=1e-12, atol=1e-12 * max(1.0, np.abs(W2).max()))
+        np.testing.assert_array_equal(y1, y2)

@@ -67,7 +67,7 @@ from ..fractional.prefilter import Prefilter
 from ..robots.robot import Robot, require_robot
 from ..types import FloatArray
 from ..validation import as_orders, as_vector, check_choice, positive_scalar
-from .momentum_kernel import filter_input_columns
+from .momentum_kernel import filter_input_columns, filter_input_matrix
 from .parametrization import projector, resolve_model, selected_columns
 from .regressor import Regressor
 
@@ -157,10 +157,18 @@ class FilteredRegressor:
             None if self.cutoff is None else Prefilter(self.cutoff, self.dt, prefilter_order)
         )
         self._input = np.zeros((self.nv, self.dim + 1))
-        # base parameters with the compiled momentum/beta pass: one compiled call
-        # for the projection and the differences (filter_input_columns)
+        # a column selection (base parameters) or a projection matrix: one compiled
+        # call for the projection and the differences (momentum_kernel.filter_input_*)
         self._columns = selected_columns(self.parametrization)
-        self._compiled = self._columns is not None and self._momentum_beta is not None
+        matrix = getattr(self.parametrization, "projection", None)
+        self._matrix = (
+            np.ascontiguousarray(matrix, dtype=float)
+            if self._columns is None and isinstance(matrix, np.ndarray) and matrix.ndim == 2
+            else None
+        )
+        self._compiled = self._momentum_beta is not None and (
+            self._columns is not None or self._matrix is not None
+        )
         self._last = np.zeros((self.nv, self.dim))
         self._started = False
         self._previous: FloatArray | None = None
@@ -267,22 +275,27 @@ class FilteredRegressor:
     def _update_compiled(
         self, q: FloatArray, v: FloatArray, tau_applied: FloatArray
     ) -> tuple[FloatArray, FloatArray]:
-        """:meth:`update_trusted` for base parameters: the same arithmetic, fewer calls."""
+        """:meth:`update_trusted` for a column selection or a projection matrix, fewer calls.
+
+        Bit for bit the numpy path for a column selection; a projection matrix
+        sums in another order (rounding).
+        """
         assert self._momentum_beta is not None
-        assert self._columns is not None
         momentum, beta = self._momentum_beta(q, v)
         first = not self._started
-        filter_input_columns(
-            momentum, beta, self._columns, 1.0 / self.dt, self._last, self._input[:, : self.dim],
-            first,
-        )  # fmt: skip
+        head, inv_dt = self._input[:, : self.dim], 1.0 / self.dt
+        if self._columns is not None:
+            filter_input_columns(momentum, beta, self._columns, inv_dt, self._last, head, first)
+        else:
+            assert self._matrix is not None
+            filter_input_matrix(momentum, beta, self._matrix, inv_dt, self._last, head, first)
         previous_v = self._previous_v
         self._previous_v = v.copy()
         if first:
             self._started = True
             return self._restart()
         if self._coulomb:  # the exact period mean of the Coulomb sign, as the numpy path
-            self._input[:, : self.dim] += self._coulomb_correction(previous_v, v)[:, self._columns]
+            head += self._project(self._coulomb_correction(previous_v, v))
         return self._filter(v, previous_v, tau_applied)
 
     def _coulomb_correction(self, previous_v: FloatArray, v: FloatArray) -> FloatArray:

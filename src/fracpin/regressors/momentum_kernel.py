@@ -293,4 +293,51 @@ def filter_input_columns(
             previous[j, a] = m + b
 
 
-__all__ = ["describe", "filter_input_columns", "momentum_beta_kernel", "work_array"]
+@numba.njit(
+    "void(f8[:, :], f8[:, :], f8[:, ::1], f8, f8[:, ::1], f8[:, :], b1)", cache=True, nogil=True
+)
+def filter_input_matrix(
+    momentum: FloatArray,
+    beta: FloatArray,
+    projection: FloatArray,
+    inv_dt: float,
+    previous: FloatArray,
+    head: FloatArray,
+    first: bool,
+) -> None:
+    """:func:`filter_input_columns` for a linear parametrization ``Y_std @ projection``.
+
+    Args:
+        momentum: Momentum regressor ``(nv, nparams)``.
+        beta: Beta regressor ``(nv, nparams)``.
+        projection: ``(nparams, dim)`` matrix of the parametrization.
+        inv_dt: :math:`1/dt` [1/s].
+        previous: ``(Y_p/dt + Y_b/2)`` of the last sample ``(nv, dim)``, updated.
+        head: Written ``(nv, dim)`` (not at the first sample).
+        first: First sample (no previous one).
+    """
+    nv, dim = previous.shape
+    nparams = projection.shape[0]
+    for j in range(nv):
+        for a in range(dim):
+            m = 0.0
+            b = 0.0
+            for c in range(nparams):
+                e = projection[c, a]
+                if e != 0.0:
+                    m += momentum[j, c] * e
+                    b += beta[j, c] * e
+            m *= inv_dt
+            b *= 0.5
+            if not first:
+                head[j, a] = (m - b) - previous[j, a]
+            previous[j, a] = m + b
+
+
+__all__ = [
+    "describe",
+    "filter_input_columns",
+    "filter_input_matrix",
+    "momentum_beta_kernel",
+    "work_array",
+]
