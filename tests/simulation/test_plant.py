@@ -9,6 +9,7 @@ import pinocchio as pin
 import pytest
 
 from _sim_helpers import PD, PinRobot, Torque, hold, pendulum, planar_2link, sine_traj
+from fracpin.simulation.plant import make_rk4_step
 from fracpin.simulation.simulator import simulate
 
 
@@ -52,3 +53,58 @@ def test_fast_path_equals_the_robot_interface():
     a = simulate(robot, PD(2), sine_traj, 0.3, 1e-3, progress=False)
     b = simulate(Wrapped(robot), PD(2), sine_traj, 0.3, 1e-3, progress=False)
     np.testing.assert_allclose(a.q, b.q, rtol=0, atol=1e-13)
+
+
+def test_compiled_vector_step_equals_stacked_numpy_rk4():
+    """The compiled RK4 arithmetic equals the textbook stacked form to rounding; lists work."""
+    robot = planar_2link()
+    model, data = robot.model, robot.model.createData()
+
+    def forward(q, v, tau):
+        return pin.aba(model, data, q, v, tau)
+
+    def listed(q, v, tau):  # a user's forward dynamics returning a list
+        return forward(q, v, tau).tolist()
+
+    h = 1e-3
+    step = make_rk4_step(forward, None, 2, h)
+    step_listed = make_rk4_step(listed, None, 2, h)
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        q, v, tau = rng.standard_normal((3, 2))
+        k1 = np.concatenate([v, forward(q, v, tau)])
+        x = np.concatenate([q, v])
+        x2 = x + 0.5 * h * k1
+        k2 = np.concatenate([x2[2:], forward(x2[:2], x2[2:], tau)])
+        x3 = x + 0.5 * h * k2
+        k3 = np.concatenate([x3[2:], forward(x3[:2], x3[2:], tau)])
+        x4 = x + h * k3
+        k4 = np.concatenate([x4[2:], forward(x4[:2], x4[2:], tau)])
+        expected = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        q1, v1 = step(q, v, tau)
+        np.testing.assert_allclose(np.concatenate([q1, v1]), expected, rtol=1e-14, atol=1e-14)
+        q2, v2 = step_listed(q, v, tau)
+        np.testing.assert_array_equal(q1, q2)
+        np.testing.assert_array_equal(v1, v2)
+        assert not np.shares_memory(q1, step(q, v, tau)[0])  # a fresh state each step
+
+
+def test_compiled_vector_step_copies_a_reused_acceleration_buffer():
+    """A forward that returns (and overwrites) its own buffer gives the same step."""
+    robot = planar_2link()
+    model, data = robot.model, robot.model.createData()
+    buffer = np.zeros(2)
+
+    def forward(q, v, tau):
+        return pin.aba(model, data, q, v, tau)
+
+    def reusing(q, v, tau):
+        buffer[:] = forward(q, v, tau)
+        return buffer
+
+    step, step_reusing = make_rk4_step(forward, None, 2, 1e-3), make_rk4_step(reusing, None, 2, 1e-3)
+    rng = np.random.default_rng(4)
+    for _ in range(5):
+        q, v, tau = rng.standard_normal((3, 2))
+        for a, b in zip(step(q, v, tau), step_reusing(q, v, tau), strict=True):
+            np.testing.assert_array_equal(a, b)

@@ -20,6 +20,7 @@ from numpy.typing import ArrayLike
 from ..errors import DimensionError, ParameterError
 from ..types import FloatArray, RobotLike
 from ..validation import as_float, as_vector, positive_scalar
+from .rk4_kernel import rk4_combine, rk4_stage
 
 Stepper = Callable[[FloatArray, FloatArray, FloatArray], tuple[FloatArray, FloatArray]]
 
@@ -80,9 +81,10 @@ def make_rk4_step(
 ) -> Callable[[FloatArray, FloatArray, FloatArray], tuple[FloatArray, FloatArray]]:
     r"""Return ``step(q, v, tau) -> (q, v)``: one classical RK4 step with constant torque.
 
-    On a vector space the state is stacked as ``x = (q, v)`` so each stage is
-    one array operation (small-array NumPy calls dominate the cost). On a
-    manifold, stages move ``q`` along the stage velocity from the step's start
+    On a vector space the arithmetic between the four ``forward`` calls is
+    compiled (:mod:`~fracpin.simulation.rk4_kernel`: one call a stage, stage
+    arrays preallocated), since small-array NumPy calls dominated the cost. On
+    a manifold, stages move ``q`` along the stage velocity from the step's start
     (``integrate(q, c h v_i)``), exact for the abelian groups of revolute,
     continuous and prismatic joints.
 
@@ -99,30 +101,26 @@ def make_rk4_step(
     """
     half = 0.5 * h
     if integrate is None:
-        n = nv
-        h_half = np.full(2 * n, half)
-        h_full = np.full(2 * n, h)
         weights = np.array([1.0, 2.0, 2.0, 1.0]) * (h / 6.0)
-        k = np.empty((4, 2 * n))
-        k0, k1, k2, k3 = k
+        q_stage = np.empty(nv)
+        v_stage = np.empty((3, nv))  # v2, v3, v4: the final sum needs all three
+        v2, v3, v4 = v_stage
+        # the accelerations are copied: a forward that returns its own reused buffer stays right
+        a1, a2, a3, a4 = np.empty((4, nv))
 
         def step_vector(
             q: FloatArray, v: FloatArray, tau: FloatArray
         ) -> tuple[FloatArray, FloatArray]:
-            x = np.concatenate((q, v))
-            k0[:n] = v
-            k0[n:] = forward(q, v, tau)
-            x2 = x + h_half * k0
-            k1[:n] = x2[n:]
-            k1[n:] = forward(x2[:n], x2[n:], tau)
-            x3 = x + h_half * k1
-            k2[:n] = x3[n:]
-            k2[n:] = forward(x3[:n], x3[n:], tau)
-            x4 = x + h_full * k2
-            k3[:n] = x4[n:]
-            k3[n:] = forward(x4[:n], x4[n:], tau)
-            x = x + weights @ k
-            return x[:n], x[n:]
+            a1[:] = forward(q, v, tau)
+            rk4_stage(q, v, v, a1, half, q_stage, v2)
+            a2[:] = forward(q_stage, v2, tau)
+            rk4_stage(q, v, v2, a2, half, q_stage, v3)
+            a3[:] = forward(q_stage, v3, tau)
+            rk4_stage(q, v, v3, a3, h, q_stage, v4)
+            a4[:] = forward(q_stage, v4, tau)
+            q_next, v_next = np.empty(nv), np.empty(nv)
+            rk4_combine(q, v, v_stage, a1, a2, a3, a4, weights, q_next, v_next)
+            return q_next, v_next
 
         return step_vector
 
