@@ -41,13 +41,19 @@ BANKS: dict[str, list[float]] = {"1 order": [0.7], "3 orders": [1.0, 0.7, 0.5]}
 
 
 def best_time(function: Callable[[], object], calls: int) -> float:
-    """Best time of one call over REPEATS batches of ``calls`` [us]."""
+    """Best mean time of one call over short batches, ``REPEATS * calls`` calls in all [us].
+
+    Batches of ``calls // 10`` (at least 20) calls: on a shared machine the
+    shortest batches are the likeliest to run undisturbed, and the best of
+    many is the cost of the call itself.
+    """
+    batch = max(20, calls // 10)
     best = np.inf
-    for _ in range(REPEATS):
+    for _ in range(REPEATS * max(1, calls // batch)):
         start = time.process_time()
-        for _ in range(calls):
+        for _ in range(batch):
             function()
-        best = min(best, (time.process_time() - start) / calls)
+        best = min(best, (time.process_time() - start) / batch)
     return best * 1e6
 
 
