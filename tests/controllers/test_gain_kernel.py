@@ -13,22 +13,27 @@ def _spd(rng: np.random.Generator, n: int) -> np.ndarray:
     return a @ a.T + n * np.eye(n)
 
 
-def _numpy_gain(Gamma: np.ndarray, kind: str, dt: float) -> AdaptationGain:
-    gain = AdaptationGain(Gamma, kind, dt)
-    gain._compiled = False
-    return gain
+def _gains(Gamma: np.ndarray, kind: str, integration: str) -> tuple[AdaptationGain, ...]:
+    compiled = AdaptationGain(Gamma, kind, 2e-4, integration=integration)
+    reference = AdaptationGain(Gamma, kind, 2e-4, integration=integration)
+    reference._compiled = False
+    return compiled, reference
 
 
-@pytest.mark.parametrize("kind", ["constant", "least_squares"])
+@pytest.mark.parametrize(
+    ("kind", "integration"),
+    [("constant", "implicit_euler"), ("least_squares", "implicit_euler"),
+     ("least_squares", "midpoint")],
+)  # fmt: skip
 @pytest.mark.parametrize("diagonal", [False, True])
 @pytest.mark.parametrize(("nv", "dim"), [(2, 4), (7, 43)])
 def test_compiled_step_equals_numpy_step_over_many_steps(
-    kind: str, diagonal: bool, nv: int, dim: int
+    kind: str, integration: str, diagonal: bool, nv: int, dim: int
 ) -> None:
     """Estimates, information matrix and W theta - y agree to 1e-12 relative over 300 steps."""
     rng = np.random.default_rng(3)
     Gamma = np.diag(1.0 + rng.random(dim)) if diagonal else _spd(rng, dim) / dim
-    compiled, reference = AdaptationGain(Gamma, kind, 2e-4), _numpy_gain(Gamma, kind, 2e-4)
+    compiled, reference = _gains(Gamma, kind, integration)
     assert compiled._compiled
     theta_c = theta_r = rng.standard_normal(dim)
     W = 30.0 * rng.standard_normal((nv, dim + 1))[:, :dim]  # a strided view, as in the bank
@@ -39,13 +44,14 @@ def test_compiled_step_equals_numpy_step_over_many_steps(
         theta_r = reference.step(theta_r, Yts, W, y)
         scale = float(np.max(np.abs(theta_r)))
         assert float(np.max(np.abs(theta_c - theta_r))) <= 1e-12 * scale
-        np.testing.assert_allclose(compiled.residual, W @ theta_c - y, rtol=1e-12, atol=1e-12)
+        if integration == "implicit_euler":  # the midpoint step's residual is not this sample's
+            np.testing.assert_allclose(compiled.residual, W @ theta_c - y, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(compiled.P_inv, reference.P_inv, rtol=1e-12)
 
 
 def test_not_positive_definite_falls_back_on_least_squares_solve() -> None:
     """A singular information matrix takes the numpy path (lstsq), as before, no crash."""
-    gain = AdaptationGain(np.eye(3), "least_squares", 1e-2)
+    gain = AdaptationGain(np.eye(3), "least_squares", 1e-2, integration="implicit_euler")
     gain.P_inv = np.zeros((3, 3))  # singular: W'W of rank 1 added below
     W = np.array([[1.0, 0.0, 0.0]])
     theta = gain.step(np.zeros(3), np.ones(3), W, np.zeros(1))
@@ -56,7 +62,7 @@ def test_not_positive_definite_falls_back_on_least_squares_solve() -> None:
 def test_returned_estimates_alternate_between_two_buffers() -> None:
     """The compiled step reuses two buffers: the previous estimate survives the next step."""
     rng = np.random.default_rng(4)
-    gain = AdaptationGain(np.eye(4), "least_squares", 1e-3)
+    gain = AdaptationGain(np.eye(4), "least_squares", 1e-3, integration="implicit_euler")
     W = rng.standard_normal((2, 4))
     first = gain.step(np.zeros(4), np.ones(4), W, np.ones(2))
     kept = first.copy()

@@ -65,3 +65,20 @@ def test_prefilter_bounds_the_derivative_noise_gain_of_small_orders() -> None:
     assert without[2] > 10.0 * without[0]
     assert max(with_l) <= 2.0 * with_l[0]
     assert with_l[0] < 0.2 * without[0]
+
+
+def test_compiled_cascade_equals_the_section_recursion_bit_for_bit() -> None:
+    """Each section is x+ = a x + b0 u_prev + b1 u, in that order, section after section."""
+    L = Prefilter(120.0, 2e-4, order=3)
+    rng = np.random.default_rng(21)
+    inputs = rng.standard_normal((200, 4, 3))
+    state = [np.zeros((4, 3)) for _ in range(3)]
+    held = [np.zeros((4, 3)) for _ in range(3)]
+    for u in inputs:
+        x = u.copy()
+        for i in range(3):
+            new = state[i] * L.pole
+            new += L.b0 * held[i]
+            new += L.b1 * x
+            state[i], held[i], x = new, x, new
+        np.testing.assert_array_equal(L.step(u), x)

@@ -291,11 +291,11 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
         self._theta = theta
         tau = self.torque(Y, ref, t)
         self.history.push(tau)
-        step_residual = self.adaptation.residual  # W theta - y, when the compiled step ran
+        e_i = self.adaptation.residual  # W theta - y, when a compiled implicit step ran
         self.record(
             ref,
             self.adaptation.P_inv,
-            e_i=step_residual.copy() if step_residual.size else W @ theta - y,
+            e_i=e_i.copy() if e_i.size else W @ theta - y,
             pe=self.selector.pe.copy(),
             alpha=self.alphas[index],
             order_index=float(index),

@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -43,6 +44,26 @@ from ..validation import positive_scalar
 from .lowpass import FractionalLowPass
 
 __all__ = ["Prefilter", "derivative_noise_gain"]
+
+
+@numba.njit("void(f8[::1], f8, f8, f8, f8[:, ::1], f8[:, ::1])", cache=True, nogil=True)
+def _cascade_step(x: FloatArray, pole: float, b0: float, b1: float, state: FloatArray,
+                  inputs: FloatArray) -> None:  # fmt: skip
+    """Advance the sections over every channel; ``x`` is the input, overwritten by the output.
+
+    Per channel and section, the arithmetic of the numpy form
+    ``state = pole * state + b0 * input_prev + b1 * x`` (in that order).
+    """
+    for c in range(x.size):
+        value = x[c]
+        for i in range(state.shape[0]):
+            s = state[i, c] * pole
+            s += b0 * inputs[i, c]
+            s += b1 * value
+            state[i, c] = s
+            inputs[i, c] = value
+            value = s
+        x[c] = value
 
 
 class Prefilter:
@@ -74,8 +95,9 @@ class Prefilter:
         self.pole = a
         self.b0 = ratio - a
         self.b1 = 1.0 - ratio
-        self._state: list[FloatArray] | None = None
-        self._inputs: list[FloatArray] | None = None
+        self._state: FloatArray | None = None  # (order, channels)
+        self._inputs: FloatArray | None = None  # the previous input of each section
+        self._shape: tuple[int, ...] = ()
 
     def __repr__(self) -> str:
         return f"Prefilter(cutoff={self.cutoff:g}, dt={self.dt:g}, order={self.order})"
@@ -94,24 +116,19 @@ class Prefilter:
         Raises:
             DimensionError: ``u`` changed shape since the first call.
         """
-        x = np.array(u, dtype=float)
+        x = np.array(u, dtype=float)  # a new array, the output (one compiled pass)
         if self._state is None or self._inputs is None:
-            self._state = [np.zeros_like(x) for _ in range(self.order)]
-            self._inputs = [np.zeros_like(x) for _ in range(self.order)]
-        elif x.shape != self._state[0].shape:
+            self._shape = x.shape
+            self._state = np.zeros((self.order, x.size))
+            self._inputs = np.zeros((self.order, x.size))
+        elif x.shape != self._shape:
             raise DimensionError(
-                f"u must keep the shape {self._state[0].shape}, got {x.shape}",
+                f"u must keep the shape {self._shape}, got {x.shape}",
                 name="u",
-                expected=self._state[0].shape,
+                expected=self._shape,
                 got=x.shape,
             )
-        for i in range(self.order):
-            state = self._state[i]
-            state *= self.pole
-            state += self.b0 * self._inputs[i]
-            state += self.b1 * x
-            self._inputs[i] = x
-            x = state.copy()
+        _cascade_step(x.reshape(-1), self.pole, self.b0, self.b1, self._state, self._inputs)
         return x
 
     def frequency_response(self, omega: ArrayLike) -> np.ndarray:
