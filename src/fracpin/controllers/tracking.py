@@ -159,7 +159,7 @@ class SlidingSurface:
         if self._compiled:
             rows = np.empty((5, self.nv))
             try:
-                status = _surface_kernel(q, v, q_d, v_d, a_d, self._diagonal, rows)
+                status = _surface_kernel(q, v, q_d, v_d, a_d, self._diagonal, rows)  # type: ignore[arg-type]
             except TypeError:  # not float64 vectors: the checked path below
                 status = 1
             if status == 0:
