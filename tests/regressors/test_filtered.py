@@ -342,7 +342,8 @@ def test_compiled_input_with_friction_equals_numpy_path_bit_for_bit(friction_run
     )  # fmt: skip
     slow._compiled = False
     reference._compiled = False
-    assert fast._compiled and fast.regressor._static is not None
+    assert fast._compiled
+    assert fast.regressor._static is not None
     for k in range(300):
         tau = run.tau[k - 1] if k else np.zeros(robot.nv)
         W1, y1 = fast.update(run.q[k], run.v[k], tau)

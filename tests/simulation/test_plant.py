@@ -102,7 +102,8 @@ def test_compiled_vector_step_copies_a_reused_acceleration_buffer():
         buffer[:] = forward(q, v, tau)
         return buffer
 
-    step, step_reusing = make_rk4_step(forward, None, 2, 1e-3), make_rk4_step(reusing, None, 2, 1e-3)
+    step = make_rk4_step(forward, None, 2, 1e-3)
+    step_reusing = make_rk4_step(reusing, None, 2, 1e-3)
     rng = np.random.default_rng(4)
     for _ in range(5):
         q, v, tau = rng.standard_normal((3, 2))
