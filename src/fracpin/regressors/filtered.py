@@ -67,7 +67,8 @@ from ..fractional.prefilter import Prefilter
 from ..robots.robot import Robot, require_robot
 from ..types import FloatArray
 from ..validation import as_orders, as_vector, check_choice, positive_scalar
-from .parametrization import projector, resolve_model
+from .momentum_kernel import filter_input_columns, filter_input_matrix
+from .parametrization import projector, resolve_model, selected_columns
 from .regressor import Regressor
 
 
@@ -156,6 +157,20 @@ class FilteredRegressor:
             None if self.cutoff is None else Prefilter(self.cutoff, self.dt, prefilter_order)
         )
         self._input = np.zeros((self.nv, self.dim + 1))
+        # a column selection (base parameters) or a projection matrix: one compiled
+        # call for the projection and the differences (momentum_kernel.filter_input_*)
+        self._columns = selected_columns(self.parametrization)
+        matrix = getattr(self.parametrization, "projection", None)
+        self._matrix = (
+            np.ascontiguousarray(matrix, dtype=float)
+            if self._columns is None and isinstance(matrix, np.ndarray) and matrix.ndim == 2
+            else None
+        )
+        self._compiled = self._momentum_beta is not None and (
+            self._columns is not None or self._matrix is not None
+        )
+        self._last = np.zeros((self.nv, self.dim))
+        self._started = False
         self._previous: FloatArray | None = None
         known = np.asarray(robot.armature, dtype=float)
         terms = regressor.terms
@@ -166,6 +181,7 @@ class FilteredRegressor:
         self._correction = np.zeros((self.nv, regressor.nparams))
         self._zero_W = np.zeros((len(self.alphas), self.nv, self.dim))
         self._zero_y = np.zeros((len(self.alphas), self.nv))
+        self._output = np.zeros((len(self.alphas), self.nv * (self.dim + 1)))
 
     @property
     def n_orders(self) -> int:
@@ -178,6 +194,7 @@ class FilteredRegressor:
         if self.prefilter is not None:
             self.prefilter.reset()
         self._previous = None
+        self._started = False
 
     def update(
         self, q: ArrayLike, v: ArrayLike, tau_applied: ArrayLike
@@ -198,12 +215,18 @@ class FilteredRegressor:
         q_ = as_vector(q, self.nq, "q")
         v_ = as_vector(v, self.nv, "v")
         tau = as_vector(tau_applied, self.nv, "tau_applied")
-        return self.update_trusted(q_, v_, tau)
+        W, y = self.update_trusted(q_, v_, tau)
+        return W.copy(), y.copy()
 
     def update_trusted(
         self, q: FloatArray, v: FloatArray, tau_applied: FloatArray
     ) -> tuple[FloatArray, FloatArray]:
-        """:meth:`update` without input checks, for callers that validated already."""
+        """:meth:`update` without input checks, for callers that validated already.
+
+        ``W`` and ``y`` are views of this object's buffers, overwritten by the next call.
+        """
+        if self._compiled:
+            return self._update_compiled(q, v, tau_applied)
         project = self._project
         if self._momentum_beta is not None:
             momentum_std, beta_std = self._momentum_beta(q, v)
@@ -219,26 +242,67 @@ class FilteredRegressor:
         previous_v = self._previous_v
         self._previous_v = v.copy()  # the caller may reuse its velocity buffer
         if previous is None:
-            self.bank.reset()
-            if self.prefilter is not None:
-                self.prefilter.reset()
-            return self._zero_W.copy(), self._zero_y.copy()
+            return self._restart()
         u = self._input
         head = u[:, : self.dim]
         np.subtract(momentum, beta, out=head)
         head -= previous
         if self._coulomb:
             # exact mean of the Coulomb sign over the period (linear velocity), not its trapezoid
-            correction = self._correction
-            correction[:, self._nrigid :] = self.regressor.terms.period_correction(previous_v, v)
-            head += project(correction)
+            head += project(self._coulomb_correction(previous_v, v))
+        return self._filter(v, previous_v, tau_applied)
+
+    def _restart(self) -> tuple[FloatArray, FloatArray]:
+        """First sample: filters at rest, zero outputs."""
+        self.bank.reset()
+        if self.prefilter is not None:
+            self.prefilter.reset()
+        return self._zero_W.copy(), self._zero_y.copy()
+
+    def _filter(
+        self, v: FloatArray, previous_v: FloatArray, tau_applied: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
+        """Complete the input (torque, known armature), filter it, split it into ``W, y``."""
+        u = self._input
         u[:, self.dim] = tau_applied
         if self._armature is not None:
             u[:, self.dim] -= self._armature * (v - previous_v) * (1.0 / self.dt)
-        out = np.asarray(self.bank.step(u))
+        out = self.bank.step_trusted(u, self._output)
         if self.prefilter is not None:
             out = self.prefilter.step(out)
         return out[..., : self.dim], out[..., self.dim]
+
+    def _update_compiled(
+        self, q: FloatArray, v: FloatArray, tau_applied: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
+        """:meth:`update_trusted` for a column selection or a projection matrix, fewer calls.
+
+        Bit for bit the numpy path for a column selection; a projection matrix
+        sums in another order (rounding).
+        """
+        assert self._momentum_beta is not None
+        momentum, beta = self._momentum_beta(q, v)
+        first = not self._started
+        head, inv_dt = self._input[:, : self.dim], 1.0 / self.dt
+        if self._columns is not None:
+            filter_input_columns(momentum, beta, self._columns, inv_dt, self._last, head, first)
+        else:
+            assert self._matrix is not None
+            filter_input_matrix(momentum, beta, self._matrix, inv_dt, self._last, head, first)
+        previous_v = self._previous_v
+        self._previous_v = v.copy()
+        if first:
+            self._started = True
+            return self._restart()
+        if self._coulomb:  # the exact period mean of the Coulomb sign, as the numpy path
+            head += self._project(self._coulomb_correction(previous_v, v))
+        return self._filter(v, previous_v, tau_applied)
+
+    def _coulomb_correction(self, previous_v: FloatArray, v: FloatArray) -> FloatArray:
+        """Standard columns of the Coulomb period mean minus its trapezoid (rigid ones zero)."""
+        correction = self._correction
+        correction[:, self._nrigid :] = self.regressor.terms.period_correction(previous_v, v)
+        return correction
 
 
 __all__ = [
