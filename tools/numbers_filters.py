@@ -32,9 +32,13 @@ def step_error(alpha: float, lam: float, method: str) -> tuple[float, fp.Fractio
     return float(np.max(np.abs(output - reference))), lowpass
 
 
+ROUND_OFF = 1e-12
+"""Below this the error is floating-point round-off (it varies with the machine's BLAS)."""
+
+
 def fmt(value: float) -> str:
-    """Two significant digits, scientific."""
-    return f"{value:.1e}"
+    """Two significant digits, scientific; ``< 1e-12`` for round-off."""
+    return f"< {ROUND_OFF:.0e}" if value < ROUND_OFF else f"{value:.1e}"
 
 
 def main() -> None:

@@ -29,6 +29,7 @@ _METAVARS = {
     "count": "N",
     "seed": "SEED",
     "str": "NAME",
+    "friction": "KINDS",
 }
 
 
@@ -69,7 +70,7 @@ def parse_flag_value(spec: KeySpec, text: str) -> Any:
     """The value of a flag's text, before the schema's checks (lists are comma-separated)."""
     flag = flag_of(spec.name)
     try:
-        if spec.kind in ("str", "choice"):
+        if spec.kind in ("str", "choice", "friction"):
             return text
         if spec.kind == "bool":
             return text == "true"
