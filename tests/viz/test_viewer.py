@@ -173,6 +173,23 @@ def test_html_export_holds_meshes_and_animation(panda: fp.Robot, tmp_path: Path)
     assert commands.index(animation) == len(commands) - 1  # replayed after every object
 
 
+def test_html_export_frames_the_reach(planar: fp.Robot, tmp_path: Path) -> None:
+    """The export replays the viewer's framing: its grid, the scene's shift and the camera."""
+    viewer = MeshcatViewer(planar, server=False)
+    framed = {(c["type"], c["path"]): c for c in viewer.framing.commands()}
+    exported = {
+        (c["type"], c["path"]): c for c in html_commands(viewer.to_html(tmp_path / "a.html"))
+    }
+    for key in (
+        ("set_transform", "/meshcat"),
+        ("set_transform", "/Grid"),
+        ("set_property", "/Cameras/default/rotated/<object>"),
+    ):
+        assert exported[key] == framed[key]
+    assert exported["set_object", "/Grid"]["object"]["object"]["type"] == "LineSegments"
+    assert viewer.framing.floor < -0.08  # under the tip ball (radius 8 cm) of the horizontal arm
+
+
 def test_animation_frames_follow_the_motion(planar: fp.Robot) -> None:
     """Frame k of the animation shows the sample nearest to t0 + k speed / fps."""
     viewer = MeshcatViewer(planar, server=False)

@@ -5,6 +5,7 @@
 - :mod:`.server`: the private meshcat server, bound to 127.0.0.1 only.
 - :mod:`.geometry`: URDF geometry (meshes and primitives) as meshcat objects.
 - :mod:`.html`: the self-contained HTML export.
+- :mod:`.framing`: the robot's reach, the floor grid under it and a camera that sees it all.
 """
 
 from .viewer import LOOPBACK, MeshcatViewer, html_commands

@@ -25,7 +25,7 @@ from typing import IO, Any
 
 import zmq
 
-from ..errors import ViewerError
+from ..errors import ParameterError, ViewerError
 
 #: The only address the server listens on.
 LOOPBACK = "127.0.0.1"
@@ -186,6 +186,39 @@ class MeshcatServer:
         if self.process.stdout is not None:
             self.process.stdout.close()
         self._log.close()
+
+
+def connect(
+    zmq_url: str | None, server: bool, timeout: float
+) -> tuple[Connection | None, MeshcatServer | None]:
+    """The connection (and the private server) a viewer uses.
+
+    Args:
+        zmq_url: Address of a running server, or ``None`` to start a private one.
+        server: With ``zmq_url=None``, ``False`` starts none (no connection either).
+        timeout: How long to wait for an answer [s] (a private server gets at least 20 s
+            to start).
+
+    Raises:
+        ParameterError: ``zmq_url`` is not a string.
+        ViewerError: The server did not start or does not answer within ``timeout``.
+    """
+    if zmq_url is not None:
+        if not isinstance(zmq_url, str):
+            raise ParameterError(
+                f"zmq_url must be a string such as 'tcp://127.0.0.1:6000', got {zmq_url!r}",
+                name="zmq_url",
+                value=zmq_url,
+            )
+        return Connection(zmq_url, timeout), None
+    if not server:
+        return None, None
+    private = MeshcatServer(timeout=max(timeout, 20.0))
+    try:
+        return Connection(private.zmq_url, timeout, alive=private.alive), private
+    except BaseException:
+        private.stop()
+        raise
 
 
 def shutdown(connection: Connection | None, server: MeshcatServer | None) -> None:

@@ -6,7 +6,8 @@ URDF's meshes, ``package://`` already resolved by :class:`~fracpin.robots.robot.
 is both sent to a meshcat server, when there is one, and recorded, so
 :meth:`MeshcatViewer.to_html` writes one self-contained HTML file (meshcat's
 JavaScript viewer, the meshes and the animation inlined) that any browser
-opens with no server.
+opens with no server. Both show the floor grid under the robot and a camera
+that sees its whole reach (:mod:`.framing`).
 
 The server the viewer starts listens on 127.0.0.1 only (web page and ZeroMQ
 socket), belongs to the viewer, and stops when the viewer is closed, when the
@@ -40,9 +41,10 @@ from meshcat.path import Path as NodePath
 
 from ..errors import DimensionError, FracpinWarning, ParameterError, ViewerError
 from ..validation import as_array, as_vector, positive_scalar
+from .framing import frame_robot, transform_command
 from .geometry import Node, robot_nodes
 from .html import CommandRecorder, html_commands, write_html
-from .server import LOOPBACK, Connection, MeshcatServer, shutdown
+from .server import LOOPBACK, connect, shutdown
 
 __all__ = ["LOOPBACK", "MeshcatViewer", "html_commands"]
 
@@ -78,6 +80,10 @@ class MeshcatViewer:
             only recorded, for :meth:`to_html`.
         timeout: How long to wait for a server to start or answer [s].
 
+    Attributes:
+        framing: The robot's reach and where the floor grid and the camera are
+            put to frame it (:func:`~fracpin.viz.framing.frame_robot`).
+
     Raises:
         ViewerError: The server did not start or does not answer within ``timeout``.
 
@@ -108,25 +114,7 @@ class MeshcatViewer:
         self._data = self.model.createData()
         self.timeout = positive_scalar(timeout, "timeout")
         self._recorder = CommandRecorder()
-        self._server: MeshcatServer | None = None
-        self._connection: Connection | None = None
-        if zmq_url is not None:
-            if not isinstance(zmq_url, str):
-                raise ParameterError(
-                    f"zmq_url must be a string such as 'tcp://127.0.0.1:6000', got {zmq_url!r}",
-                    name="zmq_url",
-                    value=zmq_url,
-                )
-            self._connection = Connection(zmq_url, self.timeout)
-        elif server:
-            self._server = MeshcatServer(timeout=max(self.timeout, 20.0))
-            try:
-                self._connection = Connection(
-                    self._server.zmq_url, self.timeout, alive=self._server.alive
-                )
-            except BaseException:
-                self._server.stop()
-                raise
+        self._connection, self._server = connect(zmq_url, server, self.timeout)
         self._finalizer = weakref.finalize(self, shutdown, self._connection, self._server)
         try:
             nodes, problems = robot_nodes(robot, prefer="visual")
@@ -142,7 +130,9 @@ class MeshcatViewer:
             self._robot = _Scene(_ROOT.append("robot"), nodes)
             self._ghost: _Scene | None = None
             self._send_scene(self._robot)
-            self._set_camera()
+            self.framing = frame_robot(robot)
+            for command in self.framing.commands():
+                self._send(command)
             self.display(pin.neutral(self.model))
         except BaseException:
             self.close()
@@ -199,32 +189,6 @@ class MeshcatViewer:
                 path = scene.path(node).append(f"part{index}")
                 self._send({"type": "set_object", "path": path.lower(), "object": part})
 
-    def _set_camera(self) -> None:
-        """Frame the robot at its neutral configuration.
-
-        Meshcat's orbit camera always looks at the world origin, so the scene,
-        its grid and its axes are shifted to put the robot's centre there.
-        """
-        q = pin.neutral(self.model)
-        pin.framesForwardKinematics(self.model, self._data, q)
-        points = [frame.translation for frame in self._data.oMf]
-        points += [pose[:3, 3] for pose in self._poses(q, self._robot.nodes)]
-        cloud = np.array([*points, np.zeros(3)])
-        center = 0.5 * (cloud.min(axis=0) + cloud.max(axis=0))
-        radius = 1.2 * float(np.max(np.linalg.norm(cloud - center, axis=1))) + 0.05
-        for node in (("meshcat",), ("Grid",), ("Axes",)):
-            self._send(_transform_command(NodePath(node), _pose(-center)))
-        direction = np.array([1.0, 0.75, 0.6]) / np.linalg.norm([1.0, 0.75, 0.6])
-        eye = 1.9 * radius * direction  # the sphere of the robot fills the 75-degree view
-        self._send(
-            {
-                "type": "set_property",
-                "path": "/Cameras/default/rotated/<object>",
-                "property": "position",
-                "value": [float(eye[0]), float(eye[2]), float(-eye[1])],  # three.js is y-up
-            }
-        )
-
     def _poses(self, q: np.ndarray, nodes: list[Node]) -> list[np.ndarray]:
         pin.forwardKinematics(self.model, self._data, q)
         return [self._data.oMi[node.joint].homogeneous @ node.placement for node in nodes]
@@ -233,7 +197,7 @@ class MeshcatViewer:
         """Draw the robot at configuration ``q`` (shape ``(nq,)``)."""
         q = as_vector(q, self.model.nq, "q")
         for node, pose in zip(self._robot.nodes, self._poses(q, self._robot.nodes), strict=True):
-            self._send(_transform_command(self._robot.path(node), pose))
+            self._send(transform_command(self._robot.path(node).lower(), pose))
 
     def play(
         self,
@@ -296,7 +260,7 @@ class MeshcatViewer:
             for node, pose in zip(
                 scene.nodes, self._poses(configurations[0], scene.nodes), strict=True
             ):
-                self._send(_transform_command(scene.path(node), pose))
+                self._send(transform_command(scene.path(node).lower(), pose))
         command = SetAnimation(animation, play=True, repetitions=int(repetitions)).lower()
         self._send(command)
         return (frames - 1) / fps
@@ -339,13 +303,3 @@ class MeshcatViewer:
         """
         title = f"fracpin: {getattr(self.robot, 'name', 'robot')}"
         return write_html(path, self._recorder.ordered(), title)
-
-
-def _pose(translation: np.ndarray) -> np.ndarray:
-    pose = np.eye(4)
-    pose[:3, 3] = translation
-    return pose
-
-
-def _transform_command(path: NodePath, matrix: np.ndarray) -> dict[str, Any]:
-    return {"type": "set_transform", "path": path.lower(), "matrix": matrix.T.ravel().tolist()}
