@@ -113,6 +113,7 @@ controller = fp.CompositeAdaptiveController(
     lam_f=30.0,
     dt=dt,
     gain="least_squares",
+    **start.options,  # the same friction and armature columns as identified
 )
 result = fp.simulate(
     start.robot,
