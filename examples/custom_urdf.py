@@ -44,16 +44,6 @@ plant = fp.Robot.from_urdf(sys.argv[1] if len(sys.argv) > 1 else ARM)
 model = plant.with_parameters(1.3 * plant.parameters)  # what we believe: 30% too heavy
 print(f"{plant.name}: {plant.nv} joints {plant.joint_names}")
 
-controller = fp.CompositeAdaptiveController(
-    model,
-    Lambda=5.0,
-    KD=3.0,
-    Gamma=1.0,
-    lam_f=20.0,
-    alphas=[1.0, 0.8, 0.6],  # a bank of orders, the best-excited one is used
-    dt=dt,
-    gain="least_squares",
-)
 base = fp.BaseParameters(plant)
 theta_true = base.from_standard(plant.parameters)
 rng = np.random.default_rng(0)  # a rich, seeded excitation: 4 harmonics of 0.2 Hz per joint
@@ -67,6 +57,19 @@ angles = fp.trajectories.FourierSeries(  # nv joint angles [rad] (or positions [
 # continuous joints store (cos, sin): map the angles to configurations (nq entries)
 trajectory = fp.trajectories.ManifoldTrajectory(angles, plant) if plant.nq != plant.nv else angles
 q0 = trajectory(0.0)[0]
+# K_D scaled to the arm's inertia (a light wrist needs a small K_D at 1 kHz): no closed-loop
+# rate M(q)^-1 K_D above 50 1/s along the first 5 s of the motion
+KD = fp.damping_gain(model, trajectory, bandwidth=50.0, period=5.0)
+controller = fp.CompositeAdaptiveController(
+    model,
+    Lambda=5.0,
+    KD=KD,
+    Gamma=1.0,
+    lam_f=20.0,
+    alphas=[1.0, 0.8, 0.6],  # a bank of orders, the best-excited one is used
+    dt=dt,
+    gain="least_squares",
+)
 result = fp.simulate(model, controller, trajectory, duration=duration, dt=dt, plant=plant, q0=q0)
 
 error = np.linalg.norm(result.theta - theta_true, axis=1) / np.linalg.norm(theta_true)

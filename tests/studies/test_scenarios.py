@@ -76,3 +76,18 @@ def test_friction_and_armature_identified_on_mujoco_ur5():
     summary = summarize(setup, result)
     assert summary["held_out_torque_error_initial"] > 0.05
     assert summary["held_out_torque_error"] < 0.015
+
+
+def test_a_diverged_run_is_a_row_not_a_crash() -> None:
+    """A run that diverges is reported in its row (time of divergence), the table still prints."""
+    from fracpin.studies.scenarios import ScenarioRow, ScenarioTable
+
+    row = ScenarioRow("ur5", "pinocchio", "delay")
+    row.scores = {
+        "rigid": {"diverged_at": 0.031, "wall_s": 1.0},
+        "columns": {"parameter_error": 0.01, "held_out_torque_error": 0.002,
+                    "tracking_rms": 1e-4, "wall_s": 2.0},
+    }  # fmt: skip
+    text = ScenarioTable([row], duration=2.0, dt=1e-3, seed=0).markdown()
+    assert "diverged at 0.031 s | – | –" in text
+    assert "1 % | 0.2 % | 0.1 mrad" in text

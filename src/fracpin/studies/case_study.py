@@ -28,6 +28,7 @@ from __future__ import annotations
 import os
 import signal
 import sys
+import threading
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -210,13 +211,23 @@ def _run_parallel(
     bar: StudyProgressBar,
     folder: str | None,
 ) -> None:
-    with ProcessPoolExecutor(
-        workers, mp_context=context, initializer=_init_worker, initargs=(stop, fractions)
-    ) as pool:
+    # The workers are started (on submit) with SIGINT ignored, so that they inherit it from
+    # their first instruction: a Ctrl-C while a worker still imports fracpin (seconds on a
+    # loaded machine, before _init_worker runs) would otherwise kill it and break the pool.
+    main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main_thread else None
+    try:
+        pool = ProcessPoolExecutor(
+            workers, mp_context=context, initializer=_init_worker, initargs=(stop, fractions)
+        )
         futures: dict[Future[tuple[SimulationResult, float, str | None]], int] = {
             pool.submit(_worker, i, run, study.duration, study.dt, folder): i
             for i, run in enumerate(specs)
         }
+    finally:
+        if main_thread:
+            signal.signal(signal.SIGINT, previous)
+    with pool:
         pending = set(futures)
 
         def harvest() -> None:

@@ -28,6 +28,7 @@ Example:
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -35,6 +36,7 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import SimulationDiverged
 from ..identification.excitation import ExcitationResult, optimize_excitation
 from ..robots.catalog import load_robot
 from ..robots.robot import Robot
@@ -95,7 +97,8 @@ class ScenarioRow:
         plant: ``"pinocchio"`` or ``"mujoco"``.
         scenario: Key of :data:`SCENARIOS`.
         scores: Model (``"rigid"``, ``"columns"``) -> ``parameter_error``,
-            ``held_out_torque_error``, ``tracking_rms`` (fractions and [rad]), ``wall_s``.
+            ``held_out_torque_error``, ``tracking_rms`` (fractions and [rad]), ``wall_s``;
+            a run that diverged has ``diverged_at`` [s] and ``wall_s`` only.
     """
 
     robot: str
@@ -124,6 +127,9 @@ class ScenarioTable:
             cells = [row.robot, row.plant, LABELS[row.scenario]]
             for model in MODELS:
                 s = row.scores[model]
+                if "diverged_at" in s:  # a run that diverged is a row, not a crash of the table
+                    cells += [f"diverged at {s['diverged_at']:.3g} s", "–", "–"]
+                    continue
                 cells += [
                     f"{100 * s['parameter_error']:.3g} %",
                     f"{100 * s['held_out_torque_error']:.3g} %",
@@ -211,15 +217,26 @@ def scenario_table(
             for scenario in scenarios:
                 row = ScenarioRow(name, plant, scenario)
                 for model in MODELS:
-                    row.scores[model] = run_scenario(
-                        robot, plant, scenario, model, duration=duration, dt=dt, seed=seed,
-                        maxiter=maxiter, excitation=excitation,
-                    )  # fmt: skip
+                    start = time.perf_counter()
+                    try:
+                        row.scores[model] = run_scenario(
+                            robot, plant, scenario, model, duration=duration, dt=dt,
+                            seed=seed, maxiter=maxiter, excitation=excitation,
+                        )  # fmt: skip
+                    except SimulationDiverged as exc:
+                        row.scores[model] = {
+                            "diverged_at": float(exc.details.get("time", math.nan)),
+                            "wall_s": time.perf_counter() - start,
+                        }
                     if progress is not None:
                         s = row.scores[model]
+                        outcome = (
+                            f"diverged at {s['diverged_at']:.3g} s"
+                            if "diverged_at" in s
+                            else f"held-out {100 * s['held_out_torque_error']:.3g} %"
+                        )
                         progress(
-                            f"{name} {plant} {scenario} {model}: held-out"
-                            f" {100 * s['held_out_torque_error']:.3g} % ({s['wall_s']:.1f} s)"
+                            f"{name} {plant} {scenario} {model}: {outcome} ({s['wall_s']:.1f} s)"
                         )
                 rows.append(row)
     return ScenarioTable(rows, duration, dt, seed)
