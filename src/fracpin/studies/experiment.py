@@ -393,8 +393,9 @@ def held_out_torques(
         samples: Samples over it.
     """
     motion = _HeldOutMotion(
-        plant, parametrization, theta_true, true_parametrization, known_armature,
-        seed, duration, samples,
+        plant, parametrization=parametrization, theta_true=theta_true,
+        true_parametrization=true_parametrization, known_armature=known_armature,
+        seed=seed, duration=duration, samples=samples,
     )  # fmt: skip
     predicted = motion.Y @ np.asarray(theta, dtype=float) + motion.known
     shape = (len(motion.t), int(plant.nv))
@@ -412,23 +413,12 @@ def held_out_torque_error(plant: Robot, theta: np.ndarray, **options: Any) -> fl
     return held_out_torques(plant, theta, **options).error
 
 
-def held_out_torque_errors(
-    plant: Robot,
-    thetas: np.ndarray,
-    *,
-    parametrization: Any = None,
-    theta_true: np.ndarray | None = None,
-    true_parametrization: Any = None,
-    known_armature: ArrayLike | None = None,
-    seed: int = 1,
-    duration: float = 5.0,
-    samples: int = 200,
-) -> np.ndarray:
-    """:func:`held_out_torque_error` of many estimates ``(k, d)``, the regressors built once."""
-    motion = _HeldOutMotion(
-        plant, parametrization, theta_true, true_parametrization, known_armature,
-        seed, duration, samples,
-    )  # fmt: skip
+def held_out_torque_errors(plant: Robot, thetas: np.ndarray, **options: Any) -> np.ndarray:
+    """:func:`held_out_torque_error` of many estimates ``(k, d)``, the regressors built once.
+
+    Takes the keywords of :func:`held_out_torques`.
+    """
+    motion = _HeldOutMotion(plant, **options)
     predicted = motion.Y @ np.atleast_2d(np.asarray(thetas, dtype=float)).T
     predicted += motion.known[:, None]
     mse = np.mean((predicted - motion.true[:, None]) ** 2, axis=0)
@@ -441,13 +431,14 @@ class _HeldOutMotion:
     def __init__(
         self,
         plant: Robot,
-        parametrization: Any,
-        theta_true: np.ndarray | None,
-        true_parametrization: Any,
-        known_armature: ArrayLike | None,
-        seed: int,
-        duration: float,
-        samples: int,
+        *,
+        parametrization: Any = None,
+        theta_true: np.ndarray | None = None,
+        true_parametrization: Any = None,
+        known_armature: ArrayLike | None = None,
+        seed: int = 1,
+        duration: float = 5.0,
+        samples: int = 200,
     ) -> None:
         lim = JointLimits.from_robot(plant, lower=-np.pi, upper=np.pi, acceleration=10.0, scale=0.9)
         rng = np.random.default_rng(seed)
