@@ -77,7 +77,7 @@ def parse_flag_value(spec: KeySpec, text: str) -> Any:
         if spec.kind in ("count", "seed"):
             return int(text)
         if spec.kind == "orders":
-            return _orders(text, flag)
+            return _orders(text, spec.name)
         if spec.kind == "pair":
             return [float(x) for x in text.split(",") if x.strip()]
         if spec.kind in ("gain", "nonnegative"):
@@ -95,8 +95,9 @@ def parse_flag_value(spec: KeySpec, text: str) -> Any:
         ) from exc
 
 
-def _orders(text: str, flag: str) -> list[float]:
-    """Fractional orders typed as ``1,0.8,0.5``: every bad one named at once."""
+def _orders(text: str, name: str) -> list[float]:
+    """Fractional orders of key ``name`` typed as ``1,0.8,0.5``: every bad one named at once."""
+    flag = flag_of(name)
     items = [item.strip() for item in text.split(",") if item.strip()]
     orders, bad = [], []
     for item in items:
@@ -112,7 +113,7 @@ def _orders(text: str, flag: str) -> list[float]:
         raise ExperimentFileError(
             f"{flag}: every order must be a number in (0, 1], e.g. 1,0.8,0.5;"
             f" bad value(s): {', '.join(bad) if bad else 'none given'}",
-            key=flag.removeprefix("--").replace("-", "_"),
+            key=name,
             value=text,
             expected="numbers in (0, 1]",
         )
