@@ -85,7 +85,7 @@ if TYPE_CHECKING:  # what mypy and IDEs see; at run time __getattr__ imports on 
     from .simulation.result import SimulationResult
     from .simulation.simulator import simulate
     from .studies import paper
-    from .studies.experiment import damping_gain
+    from .studies.gains import DelayScaling, damping_gain, delay_scaling
     from .viz import figures as plots
 
 # Public name -> module that defines it (relative to this package).
@@ -143,7 +143,9 @@ _EXPORTS: dict[str, str] = {
     "read_log": "identification.log",
     "JointLog": "identification.log",
     "controller_start": "identification.handoff",
-    "damping_gain": "studies.experiment",
+    "damping_gain": "studies.gains",
+    "delay_scaling": "studies.gains",
+    "DelayScaling": "studies.gains",
     # experiments, sweeps and tuning
     "ExperimentConfig": "studies.experiment_file",
     "read_experiment_file": "studies.experiment_file",
@@ -177,6 +179,7 @@ __all__ = [
     "BaseParameters",
     "CompositeAdaptiveController",
     "ComputedTorqueController",
+    "DelayScaling",
     "DimensionError",
     "ExcitationWarning",
     "ExperimentConfig",
@@ -216,6 +219,7 @@ __all__ = [
     "controller_start",
     "controllers",
     "damping_gain",
+    "delay_scaling",
     "errors",
     "excitation",
     "fractional",

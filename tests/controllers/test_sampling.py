@@ -8,7 +8,12 @@ import numpy as np
 import pytest
 
 import fracpin as fp
-from fracpin.controllers.sampling import closed_loop_rate, period_hint, warn_if_coarse
+from fracpin.controllers.sampling import (
+    closed_loop_rate,
+    latency_feedback,
+    period_hint,
+    warn_if_coarse,
+)
 
 
 def test_rate_is_kd_over_the_smallest_inertia():
@@ -39,3 +44,34 @@ def test_constructor_warning_needs_every_configuration_unstable():
         warnings.simplefilter("error", fp.FracpinWarning)
         warn_if_coarse(50.0 * np.eye(6), robot, 1e-4, "Test")
         warn_if_coarse(0.05 * np.eye(6), robot, 1e-3, "Test")
+
+
+def test_latency_feedback_is_tau_y_gamma_y_over_kd():
+    """One joint, one parameter: f = tau y^2 Gamma / K_D, the worst sample; 0 without latency."""
+    regressors = [np.array([[2.0]]), np.array([[3.0]])]
+    assert latency_feedback(4.0, regressors, np.array([0.5]), 1e-3) == pytest.approx(1.125e-3)
+    assert latency_feedback(4.0, regressors, np.array([0.5]), 0.0) == 0.0
+
+
+def test_latency_feedback_takes_matrix_gains_and_is_linear_in_gamma():
+    """Diagonal Gamma as vector or matrix, K_D a matrix: the same f; f(c Gamma) = c f(Gamma)."""
+    rng = np.random.default_rng(4)
+    regressors = [rng.standard_normal((3, 5)) for _ in range(4)]
+    gamma = 1.0 + rng.random(5)
+    a = rng.standard_normal((3, 3))
+    KD = a @ a.T + 3.0 * np.eye(3)
+    f = latency_feedback(KD, regressors, gamma, 2e-3)
+    assert latency_feedback(KD, regressors, np.diag(gamma), 2e-3) == pytest.approx(f, rel=1e-12)
+    assert latency_feedback(KD, regressors, 0.1 * gamma, 2e-3) == pytest.approx(0.1 * f, rel=1e-12)
+    worst = max(
+        np.linalg.eigvals(np.linalg.solve(KD, Y @ np.diag(gamma) @ Y.T)).real.max()
+        for Y in regressors
+    )
+    assert f == pytest.approx(2e-3 * worst, rel=1e-10)
+
+
+def test_hint_names_the_delay_limit_only_under_a_delay():
+    """A diverged loop with a late state points at fracpin.delay_scaling; without delay, not."""
+    assert "delay_scaling" in period_hint(35.5, 1e-3, delay=1)
+    assert "1 sample(s) late" in period_hint(35.5, 1e-3, delay=1)
+    assert "delay_scaling" not in period_hint(35.5, 1e-3)

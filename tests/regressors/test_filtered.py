@@ -15,7 +15,7 @@ from fracpin.regressors.filtered import FilteredRegressor
 from fracpin.regressors.joint_terms import friction_torque
 from fracpin.robots.catalog import robot_urdf_path
 from fracpin.studies import paper
-from fracpin.studies.experiment import damping_gain
+from fracpin.studies.gains import damping_gain
 
 DT = 2e-4
 ALPHAS = [1.0, 0.8, 0.5]

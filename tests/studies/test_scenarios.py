@@ -58,10 +58,10 @@ def test_a_small_table_has_a_row_per_plant_and_scenario():
 
 @pytest.mark.slow
 def test_friction_and_armature_identified_on_mujoco_ur5():
-    """MuJoCo UR5, unknown armature and friction, columns identified: held-out < 1.5 % at 20 s.
+    """MuJoCo UR5, unknown armature and friction, columns identified: held-out < 1 % at 20 s.
 
-    The issue asks 1 %; measured 1.26 % (frictionloss is Coulomb with stiction, the model's
-    Coulomb column tanh(v/0.01); on the Pinocchio plant of the model's kind: 0.004 %).
+    Measured 0.87 % (frictionloss is dry friction with stiction, the model's Coulomb column
+    tanh(v/0.01); with the exact sign 0.76 %; on the Pinocchio plant of the model's kind 0.004 %).
     """
     robot = fp.load_robot("ur5")
     armature = conditions_of("armature", "mujoco", robot.nv).plant_armature  # U[0.01, 0.1]
@@ -75,7 +75,7 @@ def test_friction_and_armature_identified_on_mujoco_ur5():
     )  # fmt: skip
     summary = summarize(setup, result)
     assert summary["held_out_torque_error_initial"] > 0.05
-    assert summary["held_out_torque_error"] < 0.015
+    assert summary["held_out_torque_error"] < 0.01
 
 
 def test_a_diverged_run_is_a_row_not_a_crash() -> None:

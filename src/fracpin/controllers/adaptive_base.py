@@ -178,7 +178,7 @@ class AdaptiveControllerBase:
                 rate = closed_loop_rate(self.KD, [self.robot.mass_matrix(ref.q)])
             except (FracpinError, ValueError):
                 rate = None
-        hint = period_hint(rate, self.dt)
+        hint = period_hint(rate, self.dt, int(getattr(self, "delay", 0)))
         what = "torque" if not np.all(np.isfinite(tau)) else "parameter estimate"
         raise SimulationDiverged(
             f"the control loop diverged at t = {t:.6g} s: the {what} is not finite"

@@ -14,6 +14,30 @@ The adaptation and the filters run at the same period, so a loop can also
 diverge with :math:`r\Delta t < 1`; the hint then still suggests a smaller
 period (half), never "the sampled loop is not the cause": that cannot be
 known from :math:`K_D` and :math:`M` alone.
+
+A measurement delay adds a second limit, on the adaptation.
+:math:`\dot{\hat\theta} = -\kappa P Y^T s` integrates a sliding variable
+that is :math:`\tau = d\,\Delta t` late (``delay`` :math:`d` samples), so
+the estimate lags the one of the current state by about
+:math:`\tau\kappa P Y^T s` and the torque :math:`Y\hat\theta` carries a
+term :math:`+\tau\kappa\,Y P Y^T s` that works against :math:`-K_D s`: a
+positive feedback. The loop keeps its damping while
+:math:`\tau\kappa\,Y P Y^T \preceq K_D`, i.e. for a weight of the
+tracking term
+
+.. math::
+
+    \kappa \le 1/f,\qquad f = \tau\,\max_k \lambda_{max}(K_D^{-1} Y_k P Y_k^T),
+
+with :math:`f` the ratio :func:`latency_feedback` computes:
+:math:`\kappa = 1/\max(1, f)`. A weight
+:math:`\kappa` is the same law as the gains :math:`(\kappa P, R/\kappa)`:
+the identification term :math:`-P W^T R e` and the least-squares estimate
+are unchanged, and :math:`V = \tfrac12 s^T M s + \tfrac12\tilde\theta^T
+(\kappa P)^{-1}\tilde\theta` is the Lyapunov function of the new gains.
+The default start of least squares, :math:`P(0) = (10\,\theta_0)^2`, is far
+past this limit on a 6-joint arm at 1 kHz (UR5, one sample late:
+:math:`\tau\lambda_{max} \approx 20`).
 """
 
 from __future__ import annotations
@@ -35,6 +59,13 @@ UNSTABLE = 2.0
 """Rate times period beyond which the sampled K_D loop is unstable (``|1 - r dt| > 1``)."""
 
 
+def _gain_matrix(KD: ArrayLike, n: int) -> np.ndarray:
+    """``KD`` (scalar, ``(n,)`` diagonal or ``(n, n)``) as a symmetric ``(n, n)`` matrix."""
+    kd = np.asarray(KD, dtype=float)
+    gain = kd * np.eye(n) if kd.ndim == 0 else (np.diag(kd) if kd.ndim == 1 else kd)
+    return np.asarray(0.5 * (gain + gain.T), dtype=float)
+
+
 def closed_loop_rate(KD: ArrayLike, mass_matrices: Iterable[ArrayLike]) -> float | None:
     r"""Fastest closed-loop rate :math:`\max_k \lambda_{max}(M_k^{-1} K_D)` [1/s].
 
@@ -46,18 +77,49 @@ def closed_loop_rate(KD: ArrayLike, mass_matrices: Iterable[ArrayLike]) -> float
         The rate, or None if no mass matrix could be used.
     """
     rates: list[float] = []
-    kd = np.asarray(KD, dtype=float)
     for matrix in mass_matrices:
         M = np.asarray(matrix, dtype=float)
         if M.ndim != 2 or not np.all(np.isfinite(M)):
             continue
-        n = M.shape[0]
-        gain = kd * np.eye(n) if kd.ndim == 0 else (np.diag(kd) if kd.ndim == 1 else kd)
+        gain = _gain_matrix(KD, M.shape[0])
         try:
             rates.append(float(eigh(gain, 0.5 * (M + M.T), eigvals_only=True).max()))
         except (ValueError, np.linalg.LinAlgError):
             continue
     return max(rates) if rates else None
+
+
+def latency_feedback(
+    KD: ArrayLike, regressors: Iterable[ArrayLike], Gamma: ArrayLike, latency: float
+) -> float:
+    r"""The delay's feedback against the damping, :math:`f` (see the module docstring).
+
+    :math:`f = \tau\max_k\lambda_{max}(K_D^{-1} Y_k\Gamma Y_k^T)` over the
+    regressors given; above 1 the late tracking term undoes the damping
+    somewhere along them.
+
+    Args:
+        KD: Damping gain [N m s/rad] (scalar, ``(nv,)`` diagonal or ``(nv, nv)``, SPD).
+        regressors: Slotine–Li regressors :math:`Y_k` ``(nv, dim)`` along the
+            motion, in the parametrization of :math:`\Gamma`.
+        Gamma: Adaptation gain :math:`\Gamma` (or :math:`P(0)`), ``(dim,)``
+            diagonal or ``(dim, dim)``.
+        latency: :math:`\tau` [s], the delay of the measured state (0: none).
+
+    Returns:
+        The ratio [-] (0 without latency or regressors).
+    """
+    tau = float(latency)
+    if not tau > 0.0:
+        return 0.0
+    gamma = np.asarray(Gamma, dtype=float)
+    worst = 0.0
+    for matrix in regressors:
+        Y = np.asarray(matrix, dtype=float)
+        K = (Y * gamma) @ Y.T if gamma.ndim == 1 else Y @ gamma @ Y.T
+        gain = _gain_matrix(KD, Y.shape[0])
+        worst = max(worst, float(eigh(0.5 * (K + K.T), gain, eigvals_only=True)[-1]))
+    return tau * worst
 
 
 def _round_down(value: float) -> float:
@@ -66,18 +128,20 @@ def _round_down(value: float) -> float:
     return float(math.floor(value / 10**exponent) * 10**exponent)
 
 
-def period_hint(rate: float | None, dt: float) -> str:
+def period_hint(rate: float | None, dt: float, delay: int = 0) -> str:
     r"""What to change when a loop sampled every ``dt`` [s] diverged.
 
     Args:
         rate: :func:`closed_loop_rate` [1/s], or None if unknown.
         dt: Control period [s].
+        delay: Samples by which the measured state is late (0: none).
 
     Returns:
         With :math:`r\Delta t > 1`: the period is too coarse for :math:`K_D`,
         use :math:`\Delta t \le 0.5/r`. Otherwise: :math:`K_D` is resolved, but
         the adaptation and the filters may not be: try half the period or a
-        smaller adaptation gain, and check the motion and the plant.
+        smaller adaptation gain, and check the motion and the plant. With a
+        delay, first the adaptation's limit under it (:func:`latency_feedback`).
     """
     if rate is not None and rate * dt > COARSE:
         return (
@@ -90,10 +154,16 @@ def period_hint(rate: float | None, dt: float) -> str:
         if rate is not None
         else f"the adaptation and the filters run at dt = {dt:.3g} s"
     )
+    late = ""
+    if delay > 0:
+        late = (
+            f"; the state is {delay} sample(s) late, which limits the adaptation gain:"
+            " scale Gamma down and R up by the factor fracpin.delay_scaling gives"
+        )
     return (
         f"{resolved}: try dt = {_round_down(0.5 * dt):.1g} s (half) or a smaller adaptation"
         " gain (Gamma); also check the trajectory's speed, torque limits and the plant's"
-        " parameters"
+        f" parameters{late}"
     )
 
 
@@ -133,10 +203,17 @@ def warn_if_coarse(KD: ArrayLike, robot: Any, dt: float, owner: str, samples: in
         f" {rate:.4g} 1/s over {len(known)} configurations of the model (rate × dt ="
         f" {rate * dt:.3g} > 2: the sampled loop is unstable); use"
         f" dt ≤ {_round_down(0.5 / rate):.1g} s or a smaller KD"
-        " (fracpin.experiment.damping_gain scales KD to the arm)",
+        " (fracpin.damping_gain scales KD to the arm)",
         FracpinWarning,
         stacklevel=4,
     )
 
 
-__all__ = ["COARSE", "UNSTABLE", "closed_loop_rate", "period_hint", "warn_if_coarse"]
+__all__ = [
+    "COARSE",
+    "UNSTABLE",
+    "closed_loop_rate",
+    "latency_feedback",
+    "period_hint",
+    "warn_if_coarse",
+]

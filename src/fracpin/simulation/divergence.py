@@ -34,7 +34,8 @@ def _stiffness(setup: SimulationSetup, controller: Controller, q_rows: FloatArra
 
 
 def _hint(setup: SimulationSetup, controller: Controller, q_rows: FloatArray) -> str:
-    return period_hint(_stiffness(setup, controller, q_rows), setup.dt)
+    delay = max(int(getattr(controller, "delay", 0)), int(getattr(setup.sensor, "delay", 0)))
+    return period_hint(_stiffness(setup, controller, q_rows), setup.dt, delay)
 
 
 def raise_diverged(

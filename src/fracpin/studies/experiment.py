@@ -39,6 +39,7 @@ from ..robots.robot import Robot
 from ..trajectories import Cosine, FourierSeries, JointLimits, ManifoldTrajectory, sample
 from ..validation import as_vector, check_choice, check_order, positive_scalar
 from . import paper
+from .gains import damping_gain, delay_scaling
 
 __all__ = [
     "Experiment",
@@ -131,7 +132,10 @@ def prepare(
     the motion exceeds ``bandwidth`` :math:`\omega` [1/s]); :math:`\Lambda` [1/s]
     is the sliding-surface gain; the least-squares gain starts at
     :math:`P(0) = \mathrm{diag}((\rho\,\theta_0)^2 + 10^{-4})` (``prior`` :math:`\rho`: the
-    expected relative error of each initial estimate).
+    expected relative error of each initial estimate). Under a ``delay``, the
+    gains become :math:`(\kappa\Gamma, R/\kappa)` of :func:`~fracpin.studies.gains.delay_scaling`
+    (the tracking term weighted by :math:`\kappa`, the identification as without
+    delay; ``info["tracking_weight"]`` records :math:`\kappa`).
 
     Args:
         plant: The true robot.
@@ -228,12 +232,14 @@ def prepare(
         Gamma = (prior * theta0) ** 2 + 1e-4
         per_joint = np.array([index >= truth.nrigid for index in base.independent], dtype=bool)
         Gamma[per_joint] = positive_scalar(term_prior, "term_prior") ** 2
+    scaled = delay_scaling(model, traj, KD, Gamma, delay=delay, dt=dt, parametrization=base)
     kwargs: dict[str, Any] = {"alpha": orders[0]} if len(orders) == 1 else {"alphas": orders}
     controller = CompositeAdaptiveController(
         model,
         Lambda=Lambda,
         KD=KD,
-        Gamma=Gamma,
+        Gamma=scaled.Gamma,
+        R=None if scaled.weight == 1.0 else scaled.R,
         lam_f=lam_f,
         dt=dt,
         gain=gain,
@@ -260,6 +266,7 @@ def prepare(
         armature=armature,
         term_prior=term_prior,
         delay=delay,
+        tracking_weight=scaled.weight,
     )
     friction_truth = {k: np.asarray(v, dtype=float) for k, v in (true_friction or {}).items()}
     return Experiment(plant, model, controller, traj, theta_true, theta0, q0, info, friction_truth)
@@ -307,32 +314,6 @@ def _paper_setup(
     theta0 = np.array(paper.THETA0, dtype=float)
     q0 = np.array(paper.Q0, dtype=float)
     return Experiment(plant, plant, controller, trajectory, theta_true, theta0, q0, info)
-
-
-def damping_gain(model: Robot, trajectory: Any, bandwidth: float, period: float) -> np.ndarray:
-    r"""Damping gain :math:`K_D = \omega\,c\,M(q_0)`: every closed-loop rate at most :math:`\omega`.
-
-    The factor :math:`c = 1/\max_k \lambda_{max}(M(q_k)^{-1} M(q_0))` over samples
-    :math:`q_k` of the trajectory keeps :math:`M(q_k)^{-1} K_D \preceq \omega I`
-    along the whole motion, so that the sampled loop stays well inside its
-    stability region (``bandwidth * dt`` small).
-
-    Args:
-        model: The controller's model.
-        trajectory: The desired motion.
-        bandwidth: :math:`\omega` [1/s].
-        period: Time span sampled [s].
-
-    Returns:
-        The ``(nv, nv)`` SPD gain.
-    """
-    import scipy.linalg
-
-    q_samples = sample(trajectory, np.linspace(0.0, period, 50))[0]
-    sym = [0.5 * (M + M.T) for M in (np.asarray(model.mass_matrix(q)) for q in q_samples)]
-    M0 = sym[0]
-    worst = max(float(scipy.linalg.eigh(M0, Mk, eigvals_only=True)[-1]) for Mk in sym)
-    return bandwidth / max(worst, 1.0) * M0
 
 
 @dataclass(frozen=True)

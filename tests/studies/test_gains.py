@@ -1,0 +1,115 @@
+"""Tests for fracpin.studies.gains: K_D scaled to the arm, the adaptation gains under a delay."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import fracpin as fp
+from fracpin.controllers import AdaptationGain
+from fracpin.controllers.sampling import latency_feedback
+from fracpin.regressors.parametrization import BaseParameters, projector, regressor_for
+from fracpin.studies.conditions import Conditions, prepare_under
+from fracpin.studies.gains import SAMPLES, damping_gain, delay_scaling
+from fracpin.trajectories import sample
+
+
+@pytest.fixture(scope="module")
+def ur5_start():
+    """UR5, its perturbed model, the README's cosine motion, K_D and P(0) = (10 theta0)^2."""
+    robot = fp.load_robot("ur5")
+    setup = prepare_under(robot, Conditions(), dt=1e-3, seed=0, trajectory="cosine")
+    return setup, setup.controller.KD, np.diag(setup.controller.adaptation.Gamma)
+
+
+def test_damping_gain_keeps_every_rate_below_the_bandwidth(ur5_start):
+    """The largest eig(M^-1 K_D) over the motion is the bandwidth (to round-off), never above."""
+    setup = ur5_start[0]
+    KD = damping_gain(setup.model, setup.trajectory, 150.0, period=5.0)
+    q = sample(setup.trajectory, np.linspace(0.0, 5.0, SAMPLES))[0]
+    rate = fp.controllers.sampling.closed_loop_rate(KD, [setup.model.mass_matrix(qk) for qk in q])
+    assert rate == pytest.approx(150.0, rel=1e-9)
+
+
+def test_no_delay_leaves_the_gains_alone(ur5_start):
+    """delay=0: weight 1, feedback 0, Gamma as given, R the identity."""
+    setup, KD, Gamma = ur5_start
+    scaled = delay_scaling(setup.model, setup.trajectory, KD, Gamma, delay=0, dt=1e-3)
+    assert (scaled.weight, scaled.feedback) == (1.0, 0.0)
+    np.testing.assert_array_equal(scaled.Gamma, np.diag(Gamma))
+    np.testing.assert_array_equal(scaled.R, np.eye(6))
+
+
+@pytest.mark.parametrize("delay", [1, 3])
+def test_scaled_gains_meet_the_latency_limit(ur5_start, delay):
+    """The default P(0) is past the limit (f > 1); the scaled gains bring f to 1 exactly."""
+    setup, KD, Gamma = ur5_start
+    R = np.diag([1.0, 2.0, 3.0, 1.0, 1.0, 0.5])
+    scaled = delay_scaling(setup.model, setup.trajectory, KD, Gamma, delay=delay, dt=1e-3, R=R)
+    assert scaled.feedback > 1.0
+    assert scaled.weight == pytest.approx(1.0 / scaled.feedback, rel=1e-12)
+    basis = BaseParameters(setup.model)
+    regressor, project = regressor_for(setup.model, basis), projector(basis)
+    span = float(getattr(setup.trajectory, "period", 10.0))
+    q, v, a = sample(setup.trajectory, np.linspace(0.0, span, SAMPLES))
+    regressors = [
+        project(regressor.slotine_li(qk, vk, vk, ak)) for qk, vk, ak in zip(q, v, a, strict=True)
+    ]
+    after = latency_feedback(KD, regressors, scaled.Gamma, delay * 1e-3)
+    assert after == pytest.approx(1.0, rel=1e-9)
+    np.testing.assert_allclose(scaled.R, R / scaled.weight, rtol=1e-15)
+
+
+@pytest.mark.parametrize("kind", ["least_squares", "constant"])
+def test_scaled_gains_identify_as_the_unscaled_ones(kind):
+    """(k Gamma, R/k) with no tracking term: the same estimate step after step (1e-12)."""
+    rng = np.random.default_rng(7)
+    Gamma, R, k = np.diag(1.0 + rng.random(4)), np.diag([1.0, 2.0]), 0.04
+    plain = AdaptationGain(Gamma, kind, 1e-3, R=R, forgetting=2.0 if kind == "least_squares" else 0)
+    scaled = AdaptationGain(
+        k * Gamma, kind, 1e-3, R=R / k, forgetting=2.0 if kind == "least_squares" else 0
+    )
+    theta_star = rng.standard_normal(4)
+    a, b = np.zeros(4), np.zeros(4)
+    for _ in range(200):
+        W = 10.0 * rng.standard_normal((2, 4))
+        a = plain.step(a, np.zeros(4), W, W @ theta_star).copy()
+        b = scaled.step(b, np.zeros(4), W, W @ theta_star).copy()
+    np.testing.assert_allclose(b, a, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(k * scaled.P_inv, plain.P_inv, rtol=1e-12)
+
+
+def test_bad_delay_and_gain_sizes_are_named(ur5_start):
+    """A negative delay, a Gamma of the wrong size: FracpinError subclasses naming them."""
+    setup, KD, Gamma = ur5_start
+    with pytest.raises(fp.ParameterError, match="delay"):
+        delay_scaling(setup.model, setup.trajectory, KD, Gamma, delay=-1, dt=1e-3)
+    with pytest.raises(fp.DimensionError, match="Gamma"):
+        delay_scaling(setup.model, setup.trajectory, KD, Gamma[:3], delay=1, dt=1e-3)
+
+
+def test_one_sample_late_ur5_diverges_unscaled_and_converges_scaled():
+    """UR5, 1 ms late, the quick table's excitation: P(0) = (10 theta0)^2 diverges by 31 ms.
+
+    prepare() scales the gains (weight 0.043) and the same run converges.
+    """
+    robot = fp.load_robot("ur5")
+    conditions = Conditions(delay=1)
+    setup = prepare_under(robot, conditions, dt=1e-3, seed=0, maxiter=5)
+    assert 1.0 / setup.info["tracking_weight"] == pytest.approx(23.4, abs=0.1)  # README: f = 23
+    c = setup.controller
+    unscaled = fp.CompositeAdaptiveController(
+        setup.model, Lambda=30.0, KD=c.KD, Gamma=c.adaptation.Gamma / setup.info["tracking_weight"],
+        lam_f=50.0, dt=1e-3, forgetting=2.0, parametrization=c.parametrization,
+        theta0=c.theta0, delay=1,
+    )  # fmt: skip
+    plant = conditions.make_plant(robot, 1e-3)
+    options = {"plant": plant, "q0": setup.q0, "progress": False}
+    with pytest.raises(fp.SimulationDiverged, match="delay_scaling") as caught:
+        fp.simulate(setup.model, unscaled, setup.trajectory, 0.3, 1e-3,
+                    sensor=conditions.make_sensor(0), **options)  # fmt: skip
+    assert caught.value.time == pytest.approx(0.031, abs=1.5e-3)
+    result = fp.simulate(setup.model, c, setup.trajectory, 0.3, 1e-3,
+                         sensor=conditions.make_sensor(0), **options)  # fmt: skip
+    error = np.linalg.norm(result.theta[-1] - setup.theta_true)
+    assert error / np.linalg.norm(setup.theta_true) < 0.1
