@@ -2,8 +2,8 @@
 
 A computed-torque loop (the plant's own inertias, no friction compensation)
 tracks a seeded Fourier motion at 1 kHz on a plant with rotor inertia and
-viscous + Coulomb friction (``fracpin.friction_torque``), integrated by
-``fracpin.simulate`` (RK4, 5 substeps). The acceleration-free filtered
+viscous + Coulomb friction (``fracpin.plants.PinocchioPlant``, RK4 at a
+fifth of the period). The acceleration-free filtered
 regressor (alpha = 1, lam = 50) with armature and friction columns is
 replayed on the recorded samples, and ``W theta* - y`` is measured after 0.5 s
 (theta*: the plant's parameters, friction included). Rows: the smoothing eps of
@@ -25,36 +25,9 @@ import numpy as np
 import fracpin as fp
 from fracpin.controllers import ComputedTorqueController
 from fracpin.regressors.filtered import FilteredRegressor
-from fracpin.types import FloatArray
 
 CASES = ((0.0, 0.0), (0.01, 0.01), (0.05, 0.05), (0.01, 0.0), (0.0, 0.01), (0.01, 0.05))
 VISCOUS, COULOMB = 1.0, 0.5
-
-
-class FrictionPlant:
-    """A robot-like plant: the robot's dynamics with ``friction_torque`` opposing the torque."""
-
-    def __init__(self, robot: fp.Robot, smoothing: float) -> None:
-        self.robot = robot
-        self.nq, self.nv = robot.nq, robot.nv
-        self.smoothing = smoothing
-
-    def forward_dynamics(self, q: FloatArray, v: FloatArray, tau: FloatArray) -> FloatArray:
-        """Acceleration under ``tau`` minus the friction at ``v``."""
-        friction = fp.friction_torque(v, viscous=VISCOUS, coulomb=COULOMB, smoothing=self.smoothing)
-        return self.robot.forward_dynamics(q, v, tau - friction)
-
-    def integrate(self, q: FloatArray, v: FloatArray) -> FloatArray:
-        """The robot's own integration (joint manifold)."""
-        return self.robot.integrate(q, v)
-
-    def difference(self, q0: FloatArray, q1: FloatArray) -> FloatArray:
-        """The robot's own difference (joint manifold)."""
-        return self.robot.difference(q0, q1)
-
-    def mass_matrix(self, q: FloatArray) -> FloatArray:
-        """The robot's mass matrix (armature included)."""
-        return self.robot.mass_matrix(q)
 
 
 def residual(robot: fp.Robot, plant_eps: float, model_eps: float, duration: float) -> list[float]:
@@ -66,8 +39,11 @@ def residual(robot: fp.Robot, plant_eps: float, model_eps: float, duration: floa
         at_rest=True, start=robot.neutral(),
     )  # fmt: skip
     controller = ComputedTorqueController(robot, 20.0, 50.0)
-    result = fp.simulate(robot, controller, series, duration=duration, dt=dt, substeps=5,
-                         plant=FrictionPlant(robot, plant_eps), progress=False)  # fmt: skip
+    plant = fp.plants.PinocchioPlant(
+        robot, viscous=VISCOUS, coulomb=COULOMB, coulomb_smoothing=plant_eps, timestep=dt / 5
+    )
+    result = fp.simulate(robot, controller, series, duration=duration, dt=dt, plant=plant,
+                         progress=False)  # fmt: skip
     regressor = fp.Regressor(
         robot, friction="viscous+coulomb", armature="identify", coulomb_smoothing=model_eps
     )

@@ -62,45 +62,9 @@ def inverse_dynamics_log(
     }
 
 
-class FrictionPlant:
-    """A Pinocchio plant with rotor inertia and viscous and (smoothed) Coulomb friction.
-
-    Args:
-        robot: The true robot (its inertias and armature).
-        viscous: Viscous coefficients [N m s/rad], per joint.
-        coulomb: Coulomb levels [N m], per joint.
-    """
-
-    def __init__(self, robot: fp.Robot, viscous: Any, coulomb: Any) -> None:
-        self.robot = robot
-        self.nq, self.nv = robot.nq, robot.nv
-        self.viscous = np.asarray(viscous, dtype=float)
-        self.coulomb = np.asarray(coulomb, dtype=float)
-
-    def friction(self, v: np.ndarray) -> np.ndarray:
-        """Friction torque at velocity v [N m]."""
-        return self.viscous * v + self.coulomb * coulomb_sign(v, COULOMB_SMOOTHING)
-
-    def forward_dynamics(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """Acceleration under tau minus friction."""
-        return self.robot.forward_dynamics(q, v, tau - self.friction(v))
-
-    def integrate(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """Configuration integration (the robot's)."""
-        return self.robot.integrate(q, v)
-
-    def difference(self, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
-        """Configuration difference (the robot's)."""
-        return self.robot.difference(q0, q1)
-
-    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
-        """Mass matrix, armature included."""
-        return self.robot.mass_matrix(q)
-
-
 def closed_loop_log(
     model: fp.Robot,
-    plant: FrictionPlant,
+    plant: fp.plants.PinocchioPlant,
     duration: float,
     dt: float = 1e-3,
     *,
@@ -116,18 +80,12 @@ def closed_loop_log(
     trajectory = excitation(model, seed)
     controller = fp.ComputedTorqueController(model, Lambda=10.0, KD=20.0 * np.ones(model.nv))
     result = fp.simulate(
-        model,
-        controller,
-        trajectory,
-        duration=duration,
-        dt=dt,
-        plant=plant,
-        substeps=5,
-        progress=False,
+        model, controller, trajectory, duration=duration, dt=dt, plant=plant, progress=False
     )
+    true = plant.robot.with_armature(plant.armature)
     a = np.array(
         [
-            plant.forward_dynamics(q, v, tau)
+            true.forward_dynamics(q, v, tau - plant.friction_torque(v))
             for q, v, tau in zip(result.q, result.v, result.tau, strict=True)
         ]
     )

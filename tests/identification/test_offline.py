@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import fracpin as fp
-from _ident_logs import FrictionPlant, closed_loop_log, inverse_dynamics_log
+from _ident_logs import closed_loop_log, inverse_dynamics_log
 from fracpin.errors import IdentificationError, LogError, ParameterError
 from fracpin.identification.offline import IdentificationResult, identify, validate
 from fracpin.identification.physical import perturbed_robot
@@ -179,7 +179,9 @@ def test_simulated_plant_log_predicts_another_trajectory_within_3_percent(tmp_pa
     model = fp.load_robot("rrp_3dof")
     rng = np.random.default_rng(0)
     true = perturbed_robot(model, 0.3, seed=0).with_armature(rng.uniform(0.05, 0.3, 3))
-    plant = FrictionPlant(true, rng.uniform(0.2, 1.0, 3), rng.uniform(0.2, 1.0, 3))
+    plant = fp.plants.PinocchioPlant(
+        true, viscous=rng.uniform(0.2, 1.0, 3), coulomb=rng.uniform(0.2, 1.0, 3), timestep=2e-4
+    )
     log = closed_loop_log(model, plant, 6.0, seed=0)
     other = closed_loop_log(model, plant, 2.0, seed=1)
     columns = ("t", "q", "tau", "joint_names")
