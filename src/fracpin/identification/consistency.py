@@ -14,7 +14,9 @@ realisable by a non-negative mass density, exactly when the pseudo-inertia
 Slotine, 2017). :math:`J` is linear in :math:`\pi`, so :math:`J \succeq 0` is a
 linear matrix inequality; it implies :math:`m \ge 0`, a positive semidefinite
 inertia at the centre of mass and the triangle inequalities of its principal
-moments, the checks of :func:`fracpin.robots.urdf_checks.inertia_problem`.
+moments, the checks of :func:`fracpin.robots.urdf_checks.inertia_problem`. The
+map itself lives in :mod:`fracpin.regressors.pseudo_inertia` (shared with the
+online natural adaptation law); it is re-exported here.
 
 :func:`consistent_fit` solves, with the normal equations :math:`(A, b, c)` of
 a linear least-squares problem :math:`\min_x \|Wx - y\|^2`
@@ -54,6 +56,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import IdentificationError, ParameterError
+from ..regressors.pseudo_inertia import pseudo_inertia, pseudo_inertia_margins
 from ..types import FloatArray
 
 __all__ = [
@@ -63,39 +66,6 @@ __all__ = [
     "pseudo_inertia",
     "pseudo_inertia_margins",
 ]
-
-
-def pseudo_inertia(parameters: ArrayLike) -> FloatArray:
-    r"""Return the 4x4 pseudo-inertia :math:`J(\pi)` of one body's 10 parameters.
-
-    Args:
-        parameters: ``[m, mc_x, mc_y, mc_z, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]``
-            (Pinocchio order, inertia about the joint frame's origin).
-    """
-    p = np.asarray(parameters, dtype=float)
-    inertia = np.array([[p[4], p[5], p[7]], [p[5], p[6], p[8]], [p[7], p[8], p[9]]])
-    J = np.empty((4, 4))
-    J[:3, :3] = 0.5 * np.trace(inertia) * np.eye(3) - inertia
-    J[:3, 3] = J[3, :3] = p[1:4]
-    J[3, 3] = p[0]
-    return J
-
-
-def pseudo_inertia_margins(pi: ArrayLike) -> FloatArray:
-    r"""Smallest eigenvalue of each body's pseudo-inertia, relative to its largest.
-
-    Args:
-        pi: Standard parameters, 10 per body.
-
-    Returns:
-        ``(nbodies,)``: negative where a body is not physically consistent.
-    """
-    values = np.asarray(pi, dtype=float).reshape(-1, 10)
-    out = np.empty(values.shape[0])
-    for i, body in enumerate(values):
-        eig = np.linalg.eigvalsh(pseudo_inertia(body))
-        out[i] = eig[0] / max(abs(eig[-1]), 1e-300)
-    return out
 
 
 @dataclass(frozen=True)
