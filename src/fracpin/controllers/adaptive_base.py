@@ -25,17 +25,19 @@ current estimate predicts for any motion (feedforward, validation).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..errors import FracpinError, SimulationDiverged
-from ..regressors.parametrization import projector, resolve_model
+from ..errors import FracpinError, ParameterError, SimulationDiverged
+from ..regressors.parametrization import StandardParameters, projector, resolve_model
 from ..regressors.regressor import Regressor
 from ..robots.robot import Robot, require_robot
 from ..types import Diagnostics, FloatArray
 from ..validation import as_gain, as_vector, positive_scalar
+from .natural_gain import NaturalGain
 from .sampling import closed_loop_rate, period_hint, warn_if_coarse
 from .tracking import SlidingSurface, TrackingState
 
@@ -189,8 +191,47 @@ class AdaptiveControllerBase:
             result=None,
         )
 
-    def record(self, ref: TrackingState, P_inv: FloatArray, **extra: FloatArray | float) -> None:
-        """Store the diagnostics of this step (with ``theta_error`` and ``V`` if known)."""
+    def natural_gain(self, R: FloatArray | None = None) -> NaturalGain:
+        """Return the :class:`~fracpin.controllers.natural_gain.NaturalGain` of this controller.
+
+        Args:
+            R: Weight of the identification error (``None``: identity).
+
+        Raises:
+            ParameterError: The parametrization is not the standard one, or
+                ``theta0`` is not strictly physically consistent.
+        """
+        if not isinstance(self.parametrization, StandardParameters):
+            raise ParameterError(
+                "gain='natural' keeps each body's pseudo-inertia positive definite, so it needs"
+                " the 10 standard parameters of every body: pass parametrization='standard'"
+                f" (got {self.parametrization!r})",
+                name="parametrization",
+                value=self.parametrization,
+                expected="'standard'",
+            )
+        names = self.parametrization.names[10 * self.robot.nbodies :]
+        adaptation = NaturalGain(
+            self.Gamma,
+            self.robot.nbodies,
+            self.dt,
+            signed=[name.endswith(".offset") for name in names],
+            R=R,
+        )
+        adaptation.check(self.theta0)
+        return adaptation
+
+    def record(
+        self,
+        ref: TrackingState,
+        P_inv: FloatArray | Callable[[FloatArray, FloatArray], float],
+        **extra: FloatArray | float,
+    ) -> None:
+        """Store the diagnostics of this step (with ``theta_error`` and ``V`` if known).
+
+        ``P_inv`` is the metric of ``V``'s parameter term, or a divergence
+        ``D(theta_true, theta)`` (the natural law's Bregman divergence).
+        """
         last: Diagnostics = {"e": ref.e, "s": ref.s, **extra}
         if self.theta_true is not None:
             error = self._theta - self.theta_true
@@ -199,7 +240,10 @@ class AdaptiveControllerBase:
             if self.armature is not None:
                 kinetic += float(ref.s @ (self.armature * ref.s))
             last["theta_error"] = error
-            last["V"] = 0.5 * kinetic + 0.5 * float(error @ P_inv @ error)
+            if callable(P_inv):
+                last["V"] = 0.5 * kinetic + P_inv(self.theta_true, self._theta)
+            else:
+                last["V"] = 0.5 * kinetic + 0.5 * float(error @ P_inv @ error)
         self._last = last
 
 

@@ -69,9 +69,17 @@ from ..errors import ParameterError
 from ..regressors.filtered import FilteredRegressor
 from ..robots.robot import Robot
 from ..types import FloatArray
-from ..validation import as_gain, as_orders, check_order, finite_scalar, positive_scalar
+from ..validation import (
+    as_gain,
+    as_orders,
+    check_choice,
+    check_order,
+    finite_scalar,
+    positive_scalar,
+)
 from .adaptive_base import AdaptiveControllerBase
-from .gain import AdaptationGain
+from .gain import GAIN_KINDS, AdaptationGain
+from .natural_gain import NaturalGain
 from .order_selection import OrderSelector
 from .torque_history import TorqueHistory
 
@@ -98,6 +106,12 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
             parameters within 0.5 % by 1 s), while the constant gain converges slowly
             and non-monotonically in :math:`\Gamma` (in the high-gain regime a larger
             :math:`\Gamma` converges slower; after 10 s θ1 is still ~40 % off at α = 1).
+            ``"natural"``: the log-det metric of Lee, Wensing and Park (2018) in place of
+            :math:`P^{-1}` (:class:`~fracpin.controllers.natural_gain.NaturalGain`): every
+            body's pseudo-inertia stays positive definite, friction and armature >= 0.
+            Needs ``parametrization="standard"`` and a consistent ``theta0``; body
+            :math:`i`'s gain is the mean diagonal of :math:`\Gamma` over its 10 columns;
+            ``forgetting``, ``gain_bound`` and ``integration`` do not apply.
         forgetting: Bounded-gain forgetting rate [1/s] (least squares; 0: off).
         gain_bound: Bound on :math:`\operatorname{tr}P` with forgetting
             (default :math:`\operatorname{tr}\Gamma`).
@@ -185,15 +199,20 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
         self.lam_f = positive_scalar(lam_f, "lam_f")
         self.R = np.eye(self.nv) if R is None else as_gain(R, self.nv, "R")
         self._R_is_identity = bool(np.array_equal(self.R, np.eye(self.nv)))
-        self.adaptation = AdaptationGain(
-            self.Gamma,
-            gain,
-            self.dt,
-            R=None if self._R_is_identity else self.R,
-            forgetting=forgetting,
-            gain_bound=gain_bound,
-            integration=integration,
-        )
+        check_choice(gain, (*GAIN_KINDS, "natural"), "gain")
+        self.adaptation: AdaptationGain | NaturalGain
+        if gain == "natural":
+            self.adaptation = self.natural_gain(None if self._R_is_identity else self.R)
+        else:
+            self.adaptation = AdaptationGain(
+                self.Gamma,
+                gain,
+                self.dt,
+                R=None if self._R_is_identity else self.R,
+                forgetting=forgetting,
+                gain_bound=gain_bound,
+                integration=integration,
+            )
         self.gain = gain
         self.filtered = FilteredRegressor(
             robot,
@@ -294,7 +313,9 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
         e_i = self.adaptation.residual  # W theta - y, when a compiled implicit step ran
         self.record(
             ref,
-            self.adaptation.P_inv,
+            self.adaptation.divergence
+            if isinstance(self.adaptation, NaturalGain)
+            else self.adaptation.P_inv,
             e_i=e_i.copy() if e_i.size else W @ theta - y,
             pe=self.selector.pe.copy(),
             alpha=self.alphas[index],
