@@ -14,6 +14,7 @@ from _closed_loop import paper_trajectory, run_closed_loop
 from fracpin.controllers import CompositeAdaptiveController, Controller
 from fracpin.errors import ParameterError
 from fracpin.regressors.joint_terms import friction_torque
+from fracpin.regressors.pseudo_inertia import pseudo_inertia
 from fracpin.robots.catalog import robot_urdf_path
 from fracpin.studies import paper
 
@@ -529,3 +530,102 @@ def test_constructor_arguments_are_copied() -> None:
     fresh = _paper_controller(robot)
     np.testing.assert_array_equal(_own_loop(mutated, 200, False), _own_loop(fresh, 200, False))
     np.testing.assert_array_equal(mutated.diagnostics["V"], fresh.diagnostics["V"])
+
+
+def _consistency_run(
+    name: str, gain: str, duration: float, noise: float
+) -> tuple[fp.SimulationResult, np.ndarray, float, float]:
+    """Composite law, standard parameters, Gamma = 1, from a model 30 % off.
+
+    Returns the run, every body's smallest pseudo-inertia eigenvalue at every sample,
+    the worst joint's tracking RMS over the second half [rad] and the relative
+    base-parameter error at the end.
+    """
+    truth = fp.load_robot(name)
+    model = fp.perturbed_robot(truth, 0.3, seed=0)
+    n = truth.nv
+    traj = fp.trajectories.Cosine(0.5 * np.ones(n), 0.3 + 0.1 * np.arange(n), offset=0.2)
+    ctrl = CompositeAdaptiveController(
+        model, 5.0, 20.0, 1.0, 20.0, alpha=1.0, dt=1e-3, gain=gain, parametrization="standard"
+    )
+    sensor = fp.sensors.Sensor(noise_q=noise, noise_v=10 * noise, seed=0) if noise else None
+    run = fp.simulate(model, ctrl, traj, duration=duration, dt=1e-3, plant=truth, sensor=sensor)
+    smallest = np.array(
+        [[np.linalg.eigvalsh(pseudo_inertia(b))[0] for b in th.reshape(-1, 10)] for th in run.theta]
+    )
+    late = run.t > duration / 2
+    rms = float(np.sqrt(np.mean((run.q - run.q_d)[late] ** 2, axis=0)).max())
+    base = fp.BaseParameters(truth)
+    truth_base = base.from_standard(truth.parameters)
+    error = np.linalg.norm(base.from_standard(run.theta[-1]) - truth_base)
+    return run, smallest, rms, float(error / np.linalg.norm(truth_base))
+
+
+def test_natural_gain_stays_consistent_where_the_plain_law_leaves() -> None:
+    """Vertical 2-link arm: the constant gain leaves the consistent set by 0.1 s, natural never."""
+    _, plain, _, _ = _consistency_run("planar_2link_vertical", "constant", 0.3, 0.0)
+    _, natural, rms, error = _consistency_run("planar_2link_vertical", "natural", 0.3, 0.0)
+    assert plain.min() < 0.0
+    assert np.flatnonzero((plain < 0.0).any(axis=1))[0] * 1e-3 < 0.1
+    assert natural.min() > 0.0
+    assert rms < 0.02
+    assert error < 0.25  # from 0.25
+
+
+@pytest.mark.slow
+def test_natural_gain_on_ur5_with_noise_stays_consistent_and_converges() -> None:
+    """UR5, noise, 2 s (README): plain leaves at once; natural keeps J > 0, tracks, converges."""
+    _, plain, plain_rms, plain_error = _consistency_run("ur5", "constant", 2.0, 1e-4)
+    run, natural, rms, error = _consistency_run("ur5", "natural", 2.0, 1e-4)
+    assert run.complete
+    assert np.flatnonzero((plain < 0.0).any(axis=1))[0] * 1e-3 < 0.01  # measured 3 ms
+    assert natural.min() > 0.0  # measured: the wrist body's 2.9e-4 kg m^2
+    assert rms < 1.5e-3  # measured 1.06 mrad (plain law 2.50 mrad)
+    assert error < 0.06  # measured 4.0 % of the base parameters, from 28.5 % (plain 16.6 %)
+    assert rms < plain_rms
+    assert error < plain_error
+
+
+def test_natural_gain_lyapunov_function_does_not_increase() -> None:
+    """With the natural law, V = s'Ms/2 + D_psi(theta* || theta) never increases (2-link arm)."""
+    truth = fp.load_robot("planar_2link")
+    model = fp.perturbed_robot(truth, 0.3, seed=1)
+    ctrl = CompositeAdaptiveController(
+        model, paper.LAMBDA, paper.KD, 1.0, paper.LAM_F, alpha=0.8, dt=DT, gain="natural",
+        parametrization="standard", theta_true=truth.parameters,
+    )  # fmt: skip
+    run = run_closed_loop(truth, ctrl, paper_trajectory(), 0.5, DT, substeps=1, keys=("V",))
+    V = run.diagnostics["V"]
+    assert np.diff(V).max() <= 1e-6 * V[0]  # discretisation tolerance
+    assert V[-1] < 0.9 * V[0]
+
+
+@pytest.mark.parametrize(
+    ("change", "name"),
+    [
+        ({"parametrization": None}, "parametrization"),
+        ({"theta0": np.zeros(20)}, "theta0"),
+        ({"gain": "natual"}, "gain"),
+    ],
+)
+def test_natural_gain_bad_arguments_are_named(change: dict, name: str) -> None:
+    """gain='natural' needs the standard parametrization and a consistent start; typos named."""
+    robot = fp.load_robot("planar_2link")
+    options = {"alpha": 1.0, "dt": DT, "gain": "natural", "parametrization": "standard", **change}
+    with pytest.raises(ParameterError) as info:
+        CompositeAdaptiveController(robot, 5.0, 10.0, 1.0, 50.0, **options)
+    assert info.value.name == name
+    if name == "gain":
+        assert "natural" in str(info.value)
+
+
+def test_natural_gain_reused_input_buffers_change_nothing() -> None:
+    """With gain='natural', reusing and overwriting the input arrays gives the same run."""
+    robot = fp.load_robot("planar_2link")
+    model = fp.perturbed_robot(robot, 0.3, seed=2)
+    options = {"alpha": 1.0, "dt": DT, "gain": "natural", "parametrization": "standard"}
+    fresh = CompositeAdaptiveController(model, paper.LAMBDA, paper.KD, 0.05, 120.0, **options)
+    reused = CompositeAdaptiveController(model, paper.LAMBDA, paper.KD, 0.05, 120.0, **options)
+    np.testing.assert_array_equal(_own_loop(reused, 300, True), _own_loop(fresh, 300, False))
+    np.testing.assert_array_equal(reused.theta, fresh.theta)
+    assert np.abs(reused.theta - model.parameters).max() > 0.0  # it adapted

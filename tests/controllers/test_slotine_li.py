@@ -9,6 +9,7 @@ import fracpin as fp
 from _closed_loop import paper_trajectory
 from fracpin.controllers import Controller, SlotineLiController
 from fracpin.regressors.joint_terms import friction_torque
+from fracpin.regressors.pseudo_inertia import pseudo_inertia
 from fracpin.studies import paper
 
 DT = 2e-4
@@ -108,3 +109,41 @@ def test_friction_and_armature_enter_the_torque_at_the_reference(name: str) -> N
         + friction_torque(v, viscous=viscous, coulomb=coulomb)
     )
     np.testing.assert_allclose(ctrl.predict(q, v, a_r), predicted, rtol=1e-9, atol=1e-9)
+
+
+def _smallest_eigenvalues(gain: str) -> tuple[np.ndarray, float]:
+    """Each body's smallest pseudo-inertia eigenvalue at every sample, and the worst error [rad].
+
+    Slotine–Li, standard parameters, Gamma = 1, vertical 2-link arm from a model 30 % off.
+    """
+    truth = fp.load_robot("planar_2link_vertical")
+    model = fp.perturbed_robot(truth, 0.3, seed=0)
+    traj = fp.trajectories.Cosine(0.5, [0.3, 0.4], offset=0.2)
+    ctrl = SlotineLiController(model, 5.0, 20.0, 1.0, "standard", dt=1e-3, gain=gain)
+    run = fp.simulate(model, ctrl, traj, duration=0.3, dt=1e-3, plant=truth)
+    smallest = np.array(
+        [[np.linalg.eigvalsh(pseudo_inertia(b))[0] for b in th.reshape(-1, 10)] for th in run.theta]
+    )
+    return smallest, float(np.abs(run.q - run.q_d).max())
+
+
+def test_natural_gain_stays_consistent_where_the_euler_law_leaves() -> None:
+    """gain='natural' keeps every pseudo-inertia > 0 at every sample; the plain law does not."""
+    plain, _ = _smallest_eigenvalues("constant")
+    natural, worst = _smallest_eigenvalues("natural")
+    assert plain.min() < 0.0
+    assert natural.min() > 0.0
+    assert worst < 0.05
+
+
+@pytest.mark.parametrize(
+    ("change", "name"),
+    [({"parametrization": None}, "parametrization"), ({"gain": "least_squares"}, "gain")],
+)
+def test_natural_gain_bad_arguments_are_named(change: dict, name: str) -> None:
+    """gain='natural' needs the standard parametrization; other gains are named."""
+    robot = fp.load_robot("planar_2link")
+    options = {"parametrization": "standard", "gain": "natural", **change}
+    with pytest.raises(fp.FracpinError) as info:
+        SlotineLiController(robot, 5.0, 10.0, 1.0, dt=1e-3, **options)
+    assert info.value.name == name

@@ -8,6 +8,12 @@ r"""Slotine and Li's adaptive controller (eq. 24).
 With :math:`V = \tfrac12 s^T M s + \tfrac12\tilde\theta^T\Gamma^{-1}\tilde\theta`,
 :math:`\dot V = -s^T K_D s \le 0`: the tracking error goes to zero, the
 estimate need not converge to the true parameters.
+
+``gain="natural"`` (standard parametrization) replaces :math:`\Gamma^{-1}` by
+the log-det metric of :class:`~fracpin.controllers.natural_gain.NaturalGain`,
+:math:`\nabla^2\psi(\hat\theta)\dot{\hat\theta} = -Y^Ts`: with
+:math:`V = \tfrac12 s^TMs + D_\psi(\theta^*\|\hat\theta)`, again
+:math:`\dot V = -s^TK_Ds`, and every body's pseudo-inertia stays positive definite.
 """
 
 from __future__ import annotations
@@ -19,6 +25,7 @@ from numpy.typing import ArrayLike
 
 from ..robots.robot import Robot
 from ..types import FloatArray
+from ..validation import check_choice
 from .adaptive_base import AdaptiveControllerBase
 
 
@@ -41,6 +48,9 @@ class SlotineLiController(AdaptiveControllerBase):
         friction: Friction parameters: ``None``, ``"viscous"``, ``"coulomb"``,
             ``"viscous+coulomb"`` (friction at the reference velocity :math:`v_r`).
         armature: ``"known"`` or ``"identify"``.
+        gain: ``"constant"`` (the Euler step above) or ``"natural"`` (the log-det
+            metric's proximal step; needs ``parametrization="standard"`` and a
+            physically consistent ``theta0``).
 
     Example:
         >>> ctrl = SlotineLiController(robot, 20.0, 300.0, Gamma=1.0, dt=2e-4)
@@ -60,6 +70,7 @@ class SlotineLiController(AdaptiveControllerBase):
         theta_true: ArrayLike | None = None,
         friction: str | None = None,
         armature: str = "known",
+        gain: str = "constant",
     ) -> None:
         super().__init__(
             robot,
@@ -73,7 +84,11 @@ class SlotineLiController(AdaptiveControllerBase):
             friction=friction,
             armature=armature,
         )
+        check_choice(gain, ("constant", "natural"), "gain")
+        self.gain = gain
         self._Gamma_inv: FloatArray = np.asarray(np.linalg.inv(self.Gamma), dtype=float)
+        self._natural = self.natural_gain() if gain == "natural" else None
+        self._no_data = (np.zeros((0, self.dim)), np.zeros(0))
 
     def update(
         self,
@@ -87,9 +102,12 @@ class SlotineLiController(AdaptiveControllerBase):
         """Advance the estimate and return the torque [N m] (see :class:`Controller`)."""
         ref = self.surface(q, v, q_d, v_d, a_d)
         Y = self.sl_regressor(ref)
-        self._theta = self._theta - self.dt * (self.Gamma @ (Y.T @ ref.s))
+        if self._natural is None:
+            self._theta = self._theta - self.dt * (self.Gamma @ (Y.T @ ref.s))
+        else:
+            self._theta = self._natural.step(self._theta, Y.T @ ref.s, *self._no_data)
         tau = self.torque(Y, ref, t)
-        self.record(ref, self._Gamma_inv)
+        self.record(ref, self._Gamma_inv if self._natural is None else self._natural.divergence)
         return tau
 
 
