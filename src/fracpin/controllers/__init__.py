@@ -12,6 +12,7 @@ from .adaptive_base import AdaptiveControllerBase
 from .composite import CompositeAdaptiveController
 from .computed_torque import ComputedTorqueController
 from .gain import AdaptationGain
+from .natural_gain import NaturalGain
 from .order_selection import OrderSelector
 from .slotine_li import SlotineLiController
 from .tracking import SlidingSurface, TrackingState
@@ -23,6 +24,7 @@ __all__ = [
     "ComputedTorqueController",
     "Controller",
     "Diagnostics",
+    "NaturalGain",
     "OrderSelector",
     "SlidingSurface",
     "SlotineLiController",
