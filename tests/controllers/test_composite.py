@@ -629,3 +629,28 @@ def test_natural_gain_reused_input_buffers_change_nothing() -> None:
     np.testing.assert_array_equal(_own_loop(reused, 300, True), _own_loop(fresh, 300, False))
     np.testing.assert_array_equal(reused.theta, fresh.theta)
     assert np.abs(reused.theta - model.parameters).max() > 0.0  # it adapted
+
+
+def test_natural_gain_keeps_friction_non_negative_and_lets_offsets_change_sign() -> None:
+    """Friction columns started at 0 stay >= 0 under gain='natural'; offsets may go negative."""
+    truth = fp.load_robot("planar_2link_vertical")
+    model = fp.perturbed_robot(truth, 0.3, seed=0)
+    ctrl = CompositeAdaptiveController(
+        model, 5.0, 20.0, 1.0, 20.0, alpha=1.0, dt=1e-3, gain="natural",
+        parametrization="standard", friction="viscous+coulomb+offset",
+    )  # fmt: skip
+    plant = fp.plants.PinocchioPlant(truth, viscous=0.5, coulomb=0.2)
+    traj = fp.trajectories.Cosine(0.5, [0.3, 0.4], offset=0.2)
+    run = fp.simulate(model, ctrl, traj, duration=0.3, dt=1e-3, plant=plant)
+    names = ctrl.parameter_names
+    kept = [i for i, n in enumerate(names) if n.endswith((".viscous", ".coulomb"))]
+    offsets = [i for i, n in enumerate(names) if n.endswith(".offset")]
+    assert len(kept) == 4
+    assert len(offsets) == 2
+    assert run.theta[:, kept].min() >= 0.0
+    assert run.theta[-1, kept].max() > 0.0  # they did adapt
+    assert run.theta[:, offsets].min() < 0.0  # measured -0.055 N m (joint 2)
+    smallest = [
+        np.linalg.eigvalsh(pseudo_inertia(b))[0] for th in run.theta for b in th[:20].reshape(2, 10)
+    ]
+    assert min(smallest) > 0.0
