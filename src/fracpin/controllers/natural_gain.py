@@ -172,7 +172,10 @@ class NaturalGain(LogDetPotential):
             grad = linear + dt * (RW.T @ (W @ (x - start)))
             grad[:n] += (self.weights[:, None] * pseudo_inertia_adjoint(A0 - A)).ravel()
             grad[n:] += self.extra_metric * (x[n:] - start[n:])
-            direction = -self._solve(self.blocks(A), W, inner0, grad)
+            try:
+                direction = -self._solve(self.blocks(A), W, inner0, grad)
+            except np.linalg.LinAlgError:  # numerically singular (extreme data): stop here
+                break
             decrement = float(-grad @ direction) * scale  # in the barrier's own scale
             if not decrement > 1e-300:
                 break
@@ -205,15 +208,15 @@ class NaturalGain(LogDetPotential):
         """Solve ``(B + dt W^T R W) x = rhs``, ``B`` block diagonal, by the Woodbury identity."""
         n = 10 * self.nbodies
 
-        def applyinverse(X: FloatArray) -> FloatArray:
+        def apply_inverse(X: FloatArray) -> FloatArray:
             out = np.empty_like(X)
             per_body = X[:n].reshape(self.nbodies, 10, -1)
             out[:n] = np.linalg.solve(blocks, per_body).reshape(n, -1)
             out[n:] = X[n:] / self.extra_metric[:, None]
             return out
 
-        z = applyinverse(rhs[:, None])[:, 0]
+        z = apply_inverse(rhs[:, None])[:, 0]
         if W.shape[0] == 0:
             return z
-        BW = applyinverse(np.ascontiguousarray(W.T))  # B^-1 W^T
+        BW = apply_inverse(np.ascontiguousarray(W.T))  # B^-1 W^T
         return np.asarray(z - BW @ np.linalg.solve(inner0 + W @ BW, W @ z), dtype=float)
