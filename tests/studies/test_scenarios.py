@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -91,3 +92,13 @@ def test_a_diverged_run_is_a_row_not_a_crash() -> None:
     text = ScenarioTable([row], duration=2.0, dt=1e-3, seed=0).markdown()
     assert "diverged at 0.031 s | – | –" in text
     assert "1 % | 0.2 % | 0.1 mrad" in text
+
+
+@pytest.mark.slow
+def test_the_readme_full_table_row_is_what_the_command_prints():
+    """README's 20 s table, row 'ur5 | mujoco | all together': run again, the same text."""
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
+    block = readme.split("<!-- full table: fracpin scenarios -->")[1].split("<!-- /full table")[0]
+    (row,) = [line for line in block.splitlines() if line.startswith("| ur5 | mujoco | all ")]
+    table = scenario_table(["ur5"], ["mujoco"], ["all"], duration=20.0)
+    assert table.markdown().splitlines()[-1] == row
