@@ -418,6 +418,31 @@ def test_known_delay_keeps_the_identification_identity(delay: int) -> None:
     assert residual[0] > 1e3 * residual[delay]
 
 
+@pytest.mark.parametrize("delay", [1, 3])
+def test_predicted_state_removes_the_tracking_lead_of_a_delay(delay: int) -> None:
+    """States k samples late, exact model dynamics: predicted, the no-delay tracking error.
+
+    Within 10 % of the no-delay RMS; with the late state as measured, over 5 times larger.
+    """
+    robot = fp.load_robot("planar_2link")
+    rms = {}
+    for label, late, predict in (("none", 0, True), ("predicted", delay, True),
+                                 ("measured", delay, False)):  # fmt: skip
+        ctrl = CompositeAdaptiveController(
+            robot, paper.LAMBDA, paper.KD, 1e-12 * np.eye(4), paper.LAM_F, alpha=1.0, dt=DT,
+            parametrization=paper.paper_parametrization(robot), theta0=paper.THETA_STAR,
+            delay=late, predict_state=predict,
+        )  # fmt: skip
+        result = fp.simulate(
+            robot, ctrl, paper_trajectory(), 1.0, DT, sensor=fp.sensors.Sensor(delay=late),
+            progress=False,
+        )  # fmt: skip
+        q_d = paper_trajectory()(result.t)[0]
+        rms[label] = float(np.sqrt(np.mean((result.q - q_d)[result.t > 0.5] ** 2)))
+    assert rms["predicted"] == pytest.approx(rms["none"], rel=0.1)
+    assert rms["measured"] > 5.0 * rms["predicted"]
+
+
 def test_notify_before_update_and_bad_delay_are_named() -> None:
     """notify_applied_torque before any update, and a negative delay, raise ParameterError."""
     robot = fp.load_robot("planar_2link")

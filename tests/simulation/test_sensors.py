@@ -147,16 +147,18 @@ def test_wrong_size_and_measure_before_reset():
 def test_known_delay_recovers_the_estimate_without_delay():
     """A delay of 1 or 2 samples known to the controller: theta is the no-delay one to 0.05 %.
 
-    2-link, 5 s at 1 kHz; not compensated, the estimate is off by more than ten times that.
+    2-link, 5 s at 1 kHz; filters paired with the right torque (the state as measured for
+    tracking): more than ten times closer than not compensated; with the state predicted
+    for tracking too (the default), also within 0.05 %.
     """
     setup = prepare(fp.load_robot("planar_2link"), dt=DT, seed=0, maxiter=10)
     c = setup.controller
 
-    def estimate(delay: int, known: int) -> np.ndarray:
+    def estimate(delay: int, known: int, predict: bool = False) -> np.ndarray:
         ctrl = fp.CompositeAdaptiveController(
             setup.model, c.Lambda, c.KD, c.Gamma, c.lam_f, alpha=1.0, dt=DT,
             gain="least_squares", forgetting=2.0, parametrization=c.parametrization,
-            theta0=setup.theta0, delay=known,
+            theta0=setup.theta0, delay=known, predict_state=predict,
         )  # fmt: skip
         result = fp.simulate(
             setup.model, ctrl, setup.trajectory, 5.0, DT, plant=setup.plant, q0=setup.q0,
@@ -169,3 +171,5 @@ def test_known_delay_recovers_the_estimate_without_delay():
         compensated = np.linalg.norm(estimate(delay, delay) - reference)
         assert compensated < 5e-4 * np.linalg.norm(reference)
         assert np.linalg.norm(estimate(delay, 0) - reference) > 10 * compensated
+        predicted = np.linalg.norm(estimate(delay, delay, predict=True) - reference)
+        assert predicted < 5e-4 * np.linalg.norm(reference)

@@ -91,7 +91,8 @@ def test_bad_delay_and_gain_sizes_are_named(ur5_start):
 def test_one_sample_late_ur5_diverges_unscaled_and_converges_scaled():
     """UR5, 1 ms late, the quick table's excitation: P(0) = (10 theta0)^2 diverges by 31 ms.
 
-    prepare() scales the gains (weight 0.043) and the same run converges.
+    (The late state as measured, predict_state=False.) prepare() scales the gains
+    (weight 0.043) and the same run converges.
     """
     robot = fp.load_robot("ur5")
     conditions = Conditions(delay=1)
@@ -101,7 +102,7 @@ def test_one_sample_late_ur5_diverges_unscaled_and_converges_scaled():
     unscaled = fp.CompositeAdaptiveController(
         setup.model, Lambda=30.0, KD=c.KD, Gamma=c.adaptation.Gamma / setup.info["tracking_weight"],
         lam_f=50.0, dt=1e-3, forgetting=2.0, parametrization=c.parametrization,
-        theta0=c.theta0, delay=1,
+        theta0=c.theta0, delay=1, predict_state=False,
     )  # fmt: skip
     plant = conditions.make_plant(robot, 1e-3)
     options = {"plant": plant, "q0": setup.q0, "progress": False}

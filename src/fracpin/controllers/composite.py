@@ -81,6 +81,7 @@ from .adaptive_base import AdaptiveControllerBase
 from .gain import GAIN_KINDS, AdaptationGain
 from .natural_gain import NaturalGain
 from .order_selection import OrderSelector
+from .state_prediction import StatePredictor
 from .torque_history import TorqueHistory
 
 
@@ -134,7 +135,10 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
             known to the model (e.g. ``fp.sensors.Sensor(delay=...)``): the
             filters pair each state with the torque applied over the period that
             ended at its sample (:class:`~fracpin.controllers.torque_history.TorqueHistory`).
-            The tracking law is not compensated.
+        predict_state: With a delay, the tracking law and the adaptation's
+            tracking term use the state predicted now from the late one and the
+            torques held since (:class:`~fracpin.controllers.state_prediction.StatePredictor`,
+            the model's dynamics); ``False``: the late state as measured.
 
     Example:
         >>> ctrl = CompositeAdaptiveController(
@@ -171,6 +175,7 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
         friction: str | None = None,
         armature: str = "known",
         delay: int = 0,
+        predict_state: bool = True,
     ) -> None:
         super().__init__(
             robot,
@@ -235,6 +240,7 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
         )
         self.history = TorqueHistory(self.nv, delay)
         self.delay = self.history.delay
+        self.predictor = StatePredictor(robot, self.dt) if self.delay and predict_state else None
         self._no_torque = np.zeros(self.nv)
 
     def __repr__(self) -> str:
@@ -293,13 +299,20 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
         """
         if not (type(t) is float and math.isfinite(t)):
             t = finite_scalar(t, "t")
-        ref = self.surface(q, v, q_d, v_d, a_d)
+        held = self.history.held_since() if self.predictor is not None else None
+        if held:  # late state: the tracking law takes it now, the filters as measured
+            q_m, v_m = self.surface.check(q, v, q_d, v_d, a_d)[:2]
+            q_now, v_now = self.predictor.predict(q_m, v_m, held)  # type: ignore[union-attr]
+            ref = self.surface(q_now, v_now, q_d, v_d, a_d)
+        else:
+            ref = self.surface(q, v, q_d, v_d, a_d)
+            q_m, v_m = ref.q, ref.v
         Y = self.sl_regressor(ref)
         tau_prev = self.history.paired()
         if tau_prev is None:  # no torque yet for this (delayed) sample: restart the filters
             self.filtered.reset()
             tau_prev = self._no_torque
-        W_all, y_all = self.filtered.update_trusted(ref.q, ref.v, tau_prev)
+        W_all, y_all = self.filtered.update_trusted(q_m, v_m, tau_prev)
         residual = None
         if len(self.alphas) > 1 and self.selector.criterion == "noise":
             residual = np.einsum("jnd,d->jn", W_all, self._theta) - y_all  # a priori

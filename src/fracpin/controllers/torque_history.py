@@ -54,6 +54,11 @@ class TorqueHistory:
         torques = self._torques
         return torques[0] if len(torques) == self.delay + 1 else None
 
+    def held_since(self) -> list[FloatArray]:
+        """The ``delay`` torques held since the measured sample, oldest first; ``[]`` before."""
+        torques = self._torques
+        return list(torques)[1:] if len(torques) == self.delay + 1 else []
+
     def push(self, tau: ArrayLike) -> None:
         """Record the command just computed, held until the next sample (copied)."""
         self._torques.append(np.array(tau, dtype=float))
