@@ -9,6 +9,7 @@ that every public call reports bad input the same way.
 from __future__ import annotations
 
 import difflib
+import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -17,6 +18,8 @@ from numpy.typing import ArrayLike
 
 from .errors import DimensionError, NonFiniteError, ParameterError
 from .types import FloatArray
+
+_F64 = np.dtype(np.float64)
 
 
 def as_float(value: ArrayLike, name: str) -> FloatArray:
@@ -78,7 +81,20 @@ def as_vector(value: ArrayLike, size: int, name: str) -> FloatArray:
     Raises:
         DimensionError: Wrong shape.
         NonFiniteError: NaN or infinity inside.
+
+    A float64 vector of the right length whose dot product with itself is
+    finite is returned at once (the same object :func:`as_float` returns): a
+    NaN or infinity makes that sum non-finite, so only then (or when it
+    overflows, for entries beyond ~1e154, with numpy's overflow warning) are
+    the values inspected one by one.
     """
+    if (
+        type(value) is np.ndarray
+        and value.dtype == _F64
+        and value.shape == (size,)
+        and math.isfinite(value @ value)
+    ):
+        return value
     array = as_float(value, name)
     if array.shape != (size,):
         raise DimensionError(
