@@ -62,3 +62,19 @@ def test_reused_w_buffer_changes_nothing():
         buffer[:] = 1e6
     np.testing.assert_array_equal(reused.Q, fresh.Q)
     np.testing.assert_array_equal(reused.pe, fresh.pe)
+
+
+def test_residuals_given_only_on_sampled_steps_change_nothing() -> None:
+    """samples_next() says when the residual is used: giving it only then is the same selector."""
+    rng = np.random.default_rng(2)
+    dt = 2e-4
+    every = OrderSelector([1.0, 0.7, 0.5], 3, dt, dwell_time=0.01)
+    gated = OrderSelector([1.0, 0.7, 0.5], 3, dt, dwell_time=0.01)
+    for k in range(3000):
+        W = rng.standard_normal((3, 2, 3))
+        residual = rng.standard_normal((3, 2)) * (1.0 + np.arange(3))[:, None]
+        index = every.update(k * dt, W, residual)
+        assert gated.update(k * dt, W, residual if gated.samples_next() else None) == index
+    np.testing.assert_array_equal(every.residual, gated.residual)
+    np.testing.assert_array_equal(every.score, gated.score)
+    np.testing.assert_array_equal(every.Q, gated.Q)

@@ -282,9 +282,10 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
             tau_prev = self._no_torque
         W_all, y_all = self.filtered.update_trusted(ref.q, ref.v, tau_prev)
         residual = None
-        if len(self.alphas) > 1 and self.selector.criterion == "noise":
+        selector = self.selector
+        if len(self.alphas) > 1 and selector.criterion == "noise" and selector.samples_next():
             residual = np.einsum("jnd,d->jn", W_all, self._theta) - y_all  # a priori
-        index = self.selector.update(t, W_all, residual)
+        index = selector.update(t, W_all, residual)
         W = W_all[index]
         y = y_all[index]
         theta = self.adaptation.step(self._theta, Y.T @ ref.s, W, y)

@@ -130,6 +130,10 @@ class OrderSelector:
         """Order in use."""
         return self.alphas[self.index]
 
+    def samples_next(self) -> bool:
+        """Whether the next :meth:`update` accumulates its sample (else ``residual`` is unused)."""
+        return self._count % self._stride == 0
+
     def update(self, t: float, W: FloatArray, residual: FloatArray | None = None) -> int:
         r"""Account for this sample and return the order index to use.
 
