@@ -69,3 +69,77 @@ def test_returned_estimates_alternate_between_two_buffers() -> None:
     second = gain.step(first, np.ones(4), W, np.ones(2))
     np.testing.assert_array_equal(first, kept)
     assert not np.shares_memory(first, second)
+
+
+def _row_cholesky_solve(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The kernel's previous loop order (one row at a time), in Python: the reference bits."""
+    n = A.shape[0]
+    L = np.zeros((n, n))
+    for a in range(n):
+        for c in range(a + 1):
+            s = A[a, c]
+            for k in range(c):
+                s -= L[a, k] * L[c, k]
+            L[a, c] = np.sqrt(s) if a == c else s / L[c, c]
+    x = b.copy()
+    for a in range(n):
+        s = x[a]
+        for k in range(a):
+            s -= L[a, k] * x[k]
+        x[a] = s / L[a, a]
+    for a in range(n - 1, -1, -1):
+        s = x[a]
+        for k in range(a + 1, n):
+            s -= L[k, a] * x[k]
+        x[a] = s / L[a, a]
+    return L, x
+
+
+@pytest.mark.parametrize("n", [1, 3, 4, 5, 9, 43])
+def test_cholesky_four_rows_at_a_time_gives_the_row_by_row_bits(n: int) -> None:
+    """The interleaved factorisation sums every entry in the same order: identical results."""
+    from fracpin.controllers.gain_kernel import _cholesky_solve
+
+    rng = np.random.default_rng(n)
+    A = _spd(rng, n)
+    b = rng.standard_normal(n)
+    L_ref, x_ref = _row_cholesky_solve(A, b)
+    L, x = np.zeros((n, n)), b.copy()
+    assert _cholesky_solve(A, L, x)
+    np.testing.assert_array_equal(np.tril(L), L_ref)
+    np.testing.assert_array_equal(x, x_ref)
+
+
+def test_compiled_midpoint_step_keeps_copies_of_reused_buffers() -> None:
+    """The previous sample's data are copied: overwriting the caller's buffers changes nothing."""
+    rng = np.random.default_rng(5)
+    buffered = AdaptationGain(np.eye(4), "least_squares", 1e-3)
+    fresh = AdaptationGain(np.eye(4), "least_squares", 1e-3)
+    W, y, Yts = np.empty((2, 4)), np.empty(2), np.empty(4)
+    theta_b = theta_f = np.zeros(4)
+    for _ in range(5):
+        W_k, y_k, b_k = rng.standard_normal((2, 4)), rng.standard_normal(2), rng.standard_normal(4)
+        W[...], y[...], Yts[...] = W_k, y_k, b_k
+        theta_b = buffered.step(theta_b, Yts, W, y).copy()
+        theta_f = fresh.step(theta_f, b_k.copy(), W_k.copy(), y_k.copy()).copy()
+        W.fill(np.nan)  # the caller reuses its buffers
+        y.fill(np.nan)
+        Yts.fill(np.nan)
+    np.testing.assert_array_equal(theta_b, theta_f)
+    assert np.all(np.isfinite(theta_b))
+
+
+def test_midpoint_not_positive_definite_solves_the_same_averages() -> None:
+    """A singular information matrix: the numpy solve on the midpoint data, finite, no crash."""
+    gain = AdaptationGain(np.eye(3), "least_squares", 1e-2)
+    reference = AdaptationGain(np.eye(3), "least_squares", 1e-2)
+    reference._compiled = False
+    W = np.array([[1.0, 0.0, 0.0]])
+    gain.step(np.zeros(3), np.ones(3), W, np.zeros(1))
+    reference.step(np.zeros(3), np.ones(3), W, np.zeros(1))
+    gain.P_inv = np.zeros((3, 3))
+    reference.P_inv = np.zeros((3, 3))
+    theta = gain.step(np.zeros(3), np.ones(3), 2.0 * W, np.ones(1))
+    expected = reference.step(np.zeros(3), np.ones(3), 2.0 * W, np.ones(1))
+    np.testing.assert_array_equal(theta, expected)
+    assert np.all(np.isfinite(theta))

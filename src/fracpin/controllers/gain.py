@@ -65,24 +65,14 @@ from scipy.linalg import lapack
 
 from ..types import FloatArray
 from ..validation import as_gain, check_choice, positive_scalar
-from .gain_kernel import constant_step, least_squares_step
+from .gain_kernel import constant_step, least_squares_step, midpoint_least_squares_step
+from .gain_numpy import exact_constant_step, fallback_solve, woodbury_apply
 
 GAIN_KINDS = ("constant", "least_squares")
 INTEGRATIONS = ("midpoint", "implicit_euler")
 
-#: Below this ``dt * sigma`` the step function uses its Taylor series.
-_SERIES_BELOW = 1e-2
-
-
-def _psi(x: FloatArray) -> FloatArray:
-    r"""Return :math:`(\varphi_1(-x) - 1)/x = (1 - e^{-x} - x)/x^2` for ``x >= 0``, accurately."""
-    out = np.empty_like(x)
-    small = x < _SERIES_BELOW
-    xs = x[small]
-    out[small] = -0.5 + xs * (1.0 / 6.0 - xs * (1.0 / 24.0 - xs / 120.0))
-    xl = x[~small]
-    out[~small] = (-np.expm1(-xl) - xl) / (xl * xl)
-    return out
+_EMPTY = np.zeros(0)
+_EMPTY.flags.writeable = False
 
 
 class AdaptationGain:
@@ -138,7 +128,8 @@ class AdaptationGain:
             self._R_factor = np.asarray(np.linalg.cholesky(self.R).T, dtype=float)
         off_diagonal = self.Gamma - np.diag(np.diag(self.Gamma))
         self._Gamma_diag = None if np.any(off_diagonal) else np.diag(self.Gamma).copy()
-        self._previous: tuple[FloatArray, FloatArray, FloatArray] | None = None
+        self._started = False  # midpoint: the first sample of the run has been kept
+        self._midpoint = np.zeros((2, 0, 0))  # midpoint: previous sample's data, and averages
         # The compiled least-squares step (gain_kernel) covers the identity weight
         # without forgetting, for both integrations; the constant gain's, the
         # implicit Euler step only (the midpoint one is an exponential).
@@ -150,15 +141,16 @@ class AdaptationGain:
         self._spare = np.zeros((self.dim, self.dim))  # the next P^-1, swapped in
         self._estimates = np.zeros((2, self.dim))  # the estimates step returns, in turn
         self._turn = 0
-        self.residual = np.zeros(0)
+        self._residual = np.zeros(0)  # the kernels' buffer for it
+        self.residual = _EMPTY
         r"""After a compiled implicit Euler step, :math:`W\hat\theta_{k+1} - y` (else empty)."""
 
     def reset(self) -> None:
         r"""Return to :math:`P = \Gamma` and forget the previous sample."""
         self.P_inv = self.Gamma_inv.copy()
-        self._previous = None
+        self._started = False
         self._spare = np.zeros((self.dim, self.dim))
-        self.residual = np.zeros(0)
+        self.residual = _EMPTY
 
     def step(self, theta: FloatArray, Yts: FloatArray, W: FloatArray, y: FloatArray) -> FloatArray:
         r"""Return :math:`\hat\theta_{k}` from :math:`\hat\theta_{k-1}` and advance :math:`P^{-1}`.
@@ -184,26 +176,69 @@ class AdaptationGain:
                 theta_next = self._compiled_step(theta, Yts, W, y)
                 if theta_next is not None:
                     return theta_next
-            self.residual = np.zeros(0)
+            self.residual = _EMPTY
             return self._implicit_euler(theta, Yts, W, y)
-        self.residual = np.zeros(0)
+        self.residual = _EMPTY
         if self._R_factor is not None:
             W = self._R_factor @ W
             y = self._R_factor @ y
-        previous = self._previous
-        self._previous = (np.array(W, dtype=float), np.array(y, dtype=float), np.array(Yts))
-        if previous is None:  # the first sample of a run: theta is the initial estimate
+        if not self._started:  # the first sample of a run: theta is the initial estimate
+            self._keep(W, y, Yts)
             return np.array(theta, dtype=float)
-        W = 0.5 * (previous[0] + W)
-        y = 0.5 * (previous[1] + y)
-        Yts = 0.5 * (previous[2] + Yts)
         if compiled and self.kind == "least_squares":
-            theta_next = self._compiled_step(theta, Yts, W, y)
-            self.residual = np.zeros(0)  # of the midpoint data, not of this sample's
+            theta_next = self._compiled_midpoint(theta, Yts, W, y)
             if theta_next is not None:
                 return theta_next
+            W, y, Yts = self._views(1, W.shape)  # not SPD: the numpy solve on the same averages
+        else:
+            previous = self._views(0, W.shape)
+            W_now, y_now, Yts_now = W, y, Yts
+            W = 0.5 * (previous[0] + W)
+            y = 0.5 * (previous[1] + y)
+            Yts = 0.5 * (previous[2] + Yts)
+            self._keep(W_now, y_now, Yts_now)
         if self.kind == "constant":
             return self._exact_constant(theta, Yts, W, y)
+        return self._least_squares_midpoint(theta, Yts, W, y)
+
+    def _views(self, row: int, shape: tuple[int, ...]) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``(W, y, Yts)`` in ``_midpoint[row]``: 0 the previous sample's, 1 their averages."""
+        nv, dim = shape
+        data = self._midpoint[row]
+        return data[:nv, :dim], data[nv, :nv], data[nv + 1, :dim]
+
+    def _keep(self, W: FloatArray, y: FloatArray, Yts: FloatArray) -> None:
+        """Copy this sample's data (the next period's start) into ``_midpoint[0]``."""
+        nv = W.shape[0]
+        shape = (2, nv + 2, max(nv, self.dim))
+        if self._midpoint.shape != shape:
+            self._midpoint = np.zeros(shape)
+        previous = self._views(0, W.shape)
+        previous[0][...] = W
+        previous[1][...] = y
+        previous[2][...] = Yts
+        self._started = True
+
+    def _compiled_midpoint(
+        self, theta: FloatArray, Yts: FloatArray, W: FloatArray, y: FloatArray
+    ) -> FloatArray | None:
+        """The midpoint least-squares step in one compiled call (averages and the next ``P^-1``)."""
+        theta_next = self._prepare(W.shape[0])
+        spare = self._spare
+        done = midpoint_least_squares_step(
+            self.P_inv, spare, W, y, theta, Yts, self.dt, self._work, self._midpoint,
+            theta_next, self.residual,
+        )  # fmt: skip
+        self.residual = _EMPTY  # of the midpoint data, not of this sample's
+        if not done:
+            return None
+        self._spare, self.P_inv = self.P_inv, spare
+        return theta_next
+
+    def _least_squares_midpoint(
+        self, theta: FloatArray, Yts: FloatArray, W: FloatArray, y: FloatArray
+    ) -> FloatArray:
+        """The least-squares step on the midpoint data (numpy)."""
         dt = self.dt
         lhs = W.T @ W
         lhs *= dt
@@ -215,21 +250,7 @@ class AdaptationGain:
         self, theta: FloatArray, b: FloatArray, W: FloatArray, y: FloatArray
     ) -> FloatArray:
         r"""Exact step of :math:`\dot\theta = -\Gamma b - \Gamma W^T(W\theta - y)` (frozen data)."""
-        dt = self.dt
-        if self._Gamma_diag is not None:
-            G = self._Gamma_diag[:, None] * W.T
-            rate = -(self._Gamma_diag * b) - G @ (W @ theta - y)
-        else:
-            G = self.Gamma @ W.T
-            rate = -(self.Gamma @ b) - G @ (W @ theta - y)
-        S = W @ G
-        S += S.T
-        S *= 0.5
-        sigma, U = np.linalg.eigh(S)
-        np.maximum(sigma, 0.0, out=sigma)
-        weights = dt * _psi(dt * sigma)
-        correction = G @ (U @ (weights * (U.T @ (W @ rate))))
-        return np.asarray(theta + dt * (rate + correction), dtype=float)
+        return exact_constant_step(self.Gamma, self._Gamma_diag, self.dt, theta, b, W, y)
 
     def _least_squares_solve(
         self, theta: FloatArray, lhs: FloatArray, grad: FloatArray
@@ -238,7 +259,7 @@ class AdaptationGain:
         dt = self.dt
         factor, step, info = lapack.dposv(lhs, grad, lower=0)
         if info != 0:  # numerically singular: fall back on a least-squares solve
-            step = _fallback_solve(lhs, grad)
+            step = fallback_solve(lhs, grad)
         if self.forgetting > 0.0 and info == 0:
             inverse, _ = lapack.dtrtri(factor, lower=0)
             trace_P = float(np.sum(np.triu(inverse) ** 2))  # tr(P) with P = lhs^-1
@@ -272,14 +293,7 @@ class AdaptationGain:
         it back), the new :math:`P^{-1}` in a spare buffer swapped with the old
         one: no allocation a step.
         """
-        nv = W.shape[0]
-        if self._work.shape[0] != (self.dim + 2 if self.kind == "least_squares" else 3 * nv + 3):
-            rows = self.dim + 2 if self.kind == "least_squares" else 3 * nv + 3
-            self._work = np.zeros((rows, max(self.dim, nv)))
-        if self.residual.shape != (nv,):
-            self.residual = np.zeros(nv)
-        self._turn ^= 1
-        theta_next = self._estimates[self._turn]
+        theta_next = self._prepare(W.shape[0])
         if self.kind == "least_squares":
             spare = self._spare
             done = least_squares_step(
@@ -295,34 +309,21 @@ class AdaptationGain:
             )  # fmt: skip
         return theta_next if done else None
 
+    def _prepare(self, nv: int) -> FloatArray:
+        """Size the kernels' scratch and residual for ``nv``; return the next estimate's buffer."""
+        rows = self.dim + 2 if self.kind == "least_squares" else 3 * nv + 3
+        if self._work.shape[0] != rows:
+            self._work = np.zeros((rows, max(self.dim, nv)))
+        if self._residual.shape != (nv,):
+            self._residual = np.zeros(nv)
+        self.residual = self._residual
+        self._turn ^= 1
+        return self._estimates[self._turn]
+
     def _apply_constant(self, W: FloatArray, g: FloatArray) -> FloatArray:
         """Return (Gamma^-1 + dt W'RW)^-1 g by the Woodbury identity."""
-        if self._Gamma_diag is not None:
-            G = self._Gamma_diag[:, None] * W.T
-            x = self._Gamma_diag * g
-        else:
-            G = self.Gamma @ W.T
-            x = self.Gamma @ g
-        S = W @ G
-        if self.R is None:
-            S.reshape(-1)[:: S.shape[0] + 1] += 1.0 / self.dt  # diagonal (S is contiguous)
-        else:
-            S += self._S0
-        _, z, info = lapack.dposv(S, W @ x, lower=0)
-        if info != 0:
-            z = _fallback_solve(S, W @ x)
-        return np.asarray(x - G @ z, dtype=float)
-
-
-def _fallback_solve(matrix: FloatArray, rhs: FloatArray) -> FloatArray:
-    """Least-squares solve; NaN (not LinAlgError) when the loop already diverged (non-finite data).
-
-    The controller then reports the divergence with its dt hint
-    (:class:`~fracpin.errors.SimulationDiverged`).
-    """
-    if not (np.all(np.isfinite(matrix)) and np.all(np.isfinite(rhs))):
-        return np.full(np.shape(rhs), np.nan)
-    return np.asarray(np.linalg.lstsq(matrix, rhs, rcond=None)[0], dtype=float)
+        S0 = None if self.R is None else self._S0
+        return woodbury_apply(self.Gamma, self._Gamma_diag, S0, self.dt, W, g)
 
 
 __all__ = ["GAIN_KINDS", "INTEGRATIONS", "AdaptationGain"]

@@ -5,7 +5,8 @@ in one call and without temporaries:
 
 - :func:`least_squares_step`: :math:`P^{-1} \leftarrow P^{-1} + dt\,W^TW`, then
   :math:`\hat\theta \leftarrow \hat\theta - dt\,(P^{-1})^{-1}[Y^Ts + W^T(W\hat\theta - y)]`
-  by a Cholesky factorisation;
+  by a Cholesky factorisation; :func:`midpoint_least_squares_step` first
+  averages the data with the previous sample's (the midpoint scheme);
 - :func:`constant_step`: the same with :math:`P = \Gamma` fixed, by the Woodbury
   identity (an ``nv x nv`` factorisation).
 
@@ -35,19 +36,45 @@ def _residual(W: FloatArray, theta: FloatArray, y: FloatArray, e: FloatArray) ->
 
 @numba.njit(cache=True, nogil=True)
 def _cholesky_solve(A: FloatArray, L: FloatArray, x: FloatArray) -> bool:
-    """Solve ``A x = b`` in place (``x`` holds ``b``) with ``A = L L^T``; False if not SPD."""
+    r"""Solve ``A x = b`` in place (``x`` holds ``b``) with ``A = L L^T``; False if not SPD.
+
+    Column by column (left-looking), four rows at a time: every entry is
+    :math:`L_{ab} = (A_{ab} - \sum_{k<b} L_{ak}L_{bk}) / L_{bb}` summed in the
+    same order as one row at a time (so the same bits), but four independent
+    sums run together instead of one chain of dependent additions.
+    """
     n = A.shape[0]
-    for a in range(n):
-        for b in range(a + 1):
-            s = A[a, b]
+    for b in range(n):
+        s = A[b, b]
+        for k in range(b):
+            s -= L[b, k] * L[b, k]
+        if not s > 0.0:
+            return False
+        d = np.sqrt(s)
+        L[b, b] = d
+        a = b + 1
+        while a + 3 < n:
+            s0 = A[a, b]
+            s1 = A[a + 1, b]
+            s2 = A[a + 2, b]
+            s3 = A[a + 3, b]
             for k in range(b):
-                s -= L[a, k] * L[b, k]
-            if a == b:
-                if not s > 0.0:
-                    return False
-                L[a, a] = np.sqrt(s)
-            else:
-                L[a, b] = s / L[b, b]
+                lb = L[b, k]
+                s0 -= L[a, k] * lb
+                s1 -= L[a + 1, k] * lb
+                s2 -= L[a + 2, k] * lb
+                s3 -= L[a + 3, k] * lb
+            L[a, b] = s0 / d
+            L[a + 1, b] = s1 / d
+            L[a + 2, b] = s2 / d
+            L[a + 3, b] = s3 / d
+            a += 4
+        while a < n:
+            s0 = A[a, b]
+            for k in range(b):
+                s0 -= L[a, k] * L[b, k]
+            L[a, b] = s0 / d
+            a += 1
     for a in range(n):
         s = x[a]
         for k in range(a):
@@ -58,6 +85,51 @@ def _cholesky_solve(A: FloatArray, L: FloatArray, x: FloatArray) -> bool:
         for k in range(a + 1, n):
             s -= L[k, a] * x[k]
         x[a] = s / L[a, a]
+    return True
+
+
+@numba.njit(cache=True, nogil=True)
+def _least_squares(
+    P_inv: FloatArray,
+    P_next: FloatArray,
+    W: FloatArray,
+    y: FloatArray,
+    theta: FloatArray,
+    Yts: FloatArray,
+    dt: float,
+    work: FloatArray,
+    theta_out: FloatArray,
+    e_out: FloatArray,
+) -> bool:
+    """The body of :func:`least_squares_step` (same arguments)."""
+    nv, dim = W.shape
+    L = work[:dim]
+    step = work[dim]
+    _residual(W, theta, y, e_out)
+    for a in range(dim):
+        step[a] = Yts[a]
+    for j in range(nv):
+        ej = e_out[j]
+        for a in range(dim):
+            step[a] += W[j, a] * ej
+    for a in range(dim):  # lower triangle of W^T W
+        for b in range(a + 1):
+            L[a, b] = 0.0
+    for j in range(nv):
+        for a in range(dim):
+            wa = W[j, a]
+            for b in range(a + 1):
+                L[a, b] += wa * W[j, b]
+    for a in range(dim):
+        for b in range(a + 1):
+            value = L[a, b] * dt + P_inv[a, b]
+            P_next[a, b] = value
+            P_next[b, a] = value
+    if not _cholesky_solve(P_next, L, step):
+        return False
+    for a in range(dim):
+        theta_out[a] = theta[a] - dt * step[a]
+    _residual(W, theta_out, y, e_out)
     return True
 
 
@@ -96,35 +168,60 @@ def least_squares_step(
         False if ``P_next`` is not numerically positive definite (then
         ``theta_out`` is not set).
     """
+    return _least_squares(P_inv, P_next, W, y, theta, Yts, dt, work, theta_out, e_out)
+
+
+@numba.njit(
+    "b1(f8[:, ::1], f8[:, ::1], f8[:, :], f8[:], f8[:], f8[:], f8, f8[:, ::1], f8[:, :, ::1],"
+    " f8[::1], f8[::1])",
+    cache=True,
+    nogil=True,
+)
+def midpoint_least_squares_step(
+    P_inv: FloatArray,
+    P_next: FloatArray,
+    W: FloatArray,
+    y: FloatArray,
+    theta: FloatArray,
+    Yts: FloatArray,
+    dt: float,
+    work: FloatArray,
+    midpoint: FloatArray,
+    theta_out: FloatArray,
+    e_out: FloatArray,
+) -> bool:
+    r"""The least-squares step with the period's midpoint data, averaged here.
+
+    ``midpoint[0]`` holds the previous sample's ``W`` (rows ``:nv``), ``y``
+    (row ``nv``) and :math:`Y^Ts` (row ``nv + 1``); they are replaced by this
+    sample's, and their averages :math:`(x_{k-1} + x_k)/2` (the numpy path's
+    arithmetic) are written to ``midpoint[1]``, on which
+    :func:`least_squares_step` runs. ``midpoint`` is ``(2, nv + 2, max(nv, dim))``;
+    the other arguments are those of :func:`least_squares_step`.
+
+    Returns:
+        False if the information matrix is not numerically positive definite
+        (the averages are in ``midpoint[1]`` all the same).
+    """
     nv, dim = W.shape
-    L = work[:dim]
-    step = work[dim]
-    _residual(W, theta, y, e_out)
-    for a in range(dim):
-        step[a] = Yts[a]
-    for j in range(nv):
-        ej = e_out[j]
-        for a in range(dim):
-            step[a] += W[j, a] * ej
-    for a in range(dim):  # lower triangle of W^T W
-        for b in range(a + 1):
-            L[a, b] = 0.0
+    previous = midpoint[0]
+    middle = midpoint[1]
     for j in range(nv):
         for a in range(dim):
-            wa = W[j, a]
-            for b in range(a + 1):
-                L[a, b] += wa * W[j, b]
+            w = W[j, a]
+            middle[j, a] = 0.5 * (previous[j, a] + w)
+            previous[j, a] = w
+        value = y[j]
+        middle[nv, j] = 0.5 * (previous[nv, j] + value)
+        previous[nv, j] = value
     for a in range(dim):
-        for b in range(a + 1):
-            value = L[a, b] * dt + P_inv[a, b]
-            P_next[a, b] = value
-            P_next[b, a] = value
-    if not _cholesky_solve(P_next, L, step):
-        return False
-    for a in range(dim):
-        theta_out[a] = theta[a] - dt * step[a]
-    _residual(W, theta_out, y, e_out)
-    return True
+        value = Yts[a]
+        middle[nv + 1, a] = 0.5 * (previous[nv + 1, a] + value)
+        previous[nv + 1, a] = value
+    return _least_squares(
+        P_inv, P_next, middle[:nv, :dim], middle[nv, :nv], theta, middle[nv + 1, :dim], dt, work,
+        theta_out, e_out,
+    )  # fmt: skip
 
 
 @numba.njit(
@@ -215,4 +312,4 @@ def constant_step(
     return True
 
 
-__all__ = ["constant_step", "least_squares_step"]
+__all__ = ["constant_step", "least_squares_step", "midpoint_least_squares_step"]
