@@ -82,3 +82,34 @@ def test_compiled_cascade_equals_the_section_recursion_bit_for_bit() -> None:
             new += L.b1 * x
             state[i], held[i], x = new, x, new
         np.testing.assert_array_equal(L.step(u), x)
+
+
+def _section_numpy(u: np.ndarray, L: Prefilter, state: np.ndarray, held: np.ndarray) -> np.ndarray:
+    """The cascade in numpy, section after section: the arithmetic the kernel keeps."""
+    value = u.copy()
+    for i in range(L.order):
+        s = state[i] * L.pole
+        s += L.b0 * held[i]
+        s += L.b1 * value
+        state[i], held[i] = s, value
+        value = s.copy()
+    return value
+
+
+@pytest.mark.parametrize("order", [1, 2, 3])
+def test_step_and_step_inplace_give_the_numpy_bits(order: int) -> None:
+    """Copying and in-place steps (the caller's buffer) equal the numpy form bit for bit."""
+    rng = np.random.default_rng(order)
+    copying, inplace = Prefilter(40.0, 1e-3, order), Prefilter(40.0, 1e-3, order)
+    state, held = np.zeros((order, 12)), np.zeros((order, 12))
+    buffer = np.empty((3, 4))
+    for _ in range(50):
+        u = rng.standard_normal((3, 4))
+        expected = _section_numpy(u.reshape(-1), copying, state, held).reshape(3, 4)
+        np.testing.assert_array_equal(copying.step(u), expected)
+        buffer[...] = u
+        out = inplace.step_inplace(buffer)
+        assert np.shares_memory(out, buffer)
+        np.testing.assert_array_equal(out, expected)
+    with pytest.raises(DimensionError, match="keep the shape"):
+        inplace.step_inplace(np.zeros(12))

@@ -52,18 +52,21 @@ def _cascade_step(x: FloatArray, pole: float, b0: float, b1: float, state: Float
     """Advance the sections over every channel; ``x`` is the input, overwritten by the output.
 
     Per channel and section, the arithmetic of the numpy form
-    ``state = pole * state + b0 * input_prev + b1 * x`` (in that order).
+    ``state = pole * state + b0 * input_prev + b1 * x`` (in that order); one
+    section at a time over all channels (independent, so the inner loop is
+    vectorised), which gives every channel the same operations in the same order.
     """
-    for c in range(x.size):
-        value = x[c]
-        for i in range(state.shape[0]):
-            s = state[i, c] * pole
-            s += b0 * inputs[i, c]
+    for i in range(state.shape[0]):
+        row = state[i]
+        held = inputs[i]
+        for c in range(x.size):
+            value = x[c]
+            s = row[c] * pole
+            s += b0 * held[c]
             s += b1 * value
-            state[i, c] = s
-            inputs[i, c] = value
-            value = s
-        x[c] = value
+            row[c] = s
+            held[c] = value
+            x[c] = s
 
 
 class Prefilter:
@@ -116,7 +119,16 @@ class Prefilter:
         Raises:
             DimensionError: ``u`` changed shape since the first call.
         """
-        x = np.array(u, dtype=float)  # a new array, the output (one compiled pass)
+        return self.step_inplace(np.array(u, dtype=float))  # a new array, the output
+
+    def step_inplace(self, x: FloatArray) -> FloatArray:
+        """:meth:`step` on a C-contiguous float64 array that becomes the output (no copy).
+
+        For callers that own ``x`` (the filtered regressor's bank output).
+
+        Raises:
+            DimensionError: ``x`` changed shape since the first call.
+        """
         if self._state is None or self._inputs is None:
             self._shape = x.shape
             self._state = np.zeros((self.order, x.size))

@@ -269,7 +269,7 @@ class FilteredRegressor:
             u[:, self.dim] -= self._armature * (v - previous_v) * (1.0 / self.dt)
         out = self.bank.step_trusted(u, self._output)
         if self.prefilter is not None:
-            out = self.prefilter.step(out)
+            out = self.prefilter.step_inplace(out)  # the bank's buffer, rewritten next step
         return out[..., : self.dim], out[..., self.dim]
 
     def _update_compiled(
