@@ -31,7 +31,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import FracpinError, SimulationDiverged
-from ..regressors.parametrization import projector, resolve_model
+from ..regressors.parametrization import projector, resolve_model, selected_columns
 from ..regressors.regressor import Regressor
 from ..robots.robot import Robot, require_robot
 from ..types import Diagnostics, FloatArray
@@ -86,6 +86,14 @@ class AdaptiveControllerBase:
         )
         self.dim = int(self.parametrization.dim)
         self.project = projector(self.parametrization)
+        # base parameters: the Slotine–Li regressor's columns by one flat gather (take),
+        # transposed so that the result is laid out as Y[:, columns] (the same products)
+        columns = selected_columns(self.parametrization)
+        self._gather = (
+            None
+            if columns is None
+            else columns[:, None] + self.regressor.nparams * np.arange(self.nv)[None, :]
+        )
         self.Gamma = as_gain(Gamma, self.dim, "Gamma")
         if theta0 is None:
             # the model's own parameters (armature too, when identified); friction: zero
@@ -153,6 +161,8 @@ class AdaptiveControllerBase:
     def sl_regressor(self, ref: TrackingState) -> FloatArray:
         r"""Slotine–Li regressor :math:`Y(q, \dot q, \dot q_r, \ddot q_r)`, shape (nv, dim)."""
         Y = self.regressor.slotine_li_trusted(ref.q, ref.v, ref.v_r, ref.a_r)  # ref is checked
+        if self._gather is not None:
+            return Y.take(self._gather).T  # = Y[:, columns] (Fortran order), faster
         return self.project(Y)
 
     def torque(self, Y: FloatArray, ref: TrackingState, t: float) -> FloatArray:
