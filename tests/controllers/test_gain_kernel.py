@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from fracpin.controllers import AdaptationGain
+from fracpin.controllers.gain_kernel import _cholesky_solve
 
 
 def _spd(rng: np.random.Generator, n: int) -> np.ndarray:
@@ -98,8 +99,6 @@ def _row_cholesky_solve(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.nd
 @pytest.mark.parametrize("n", [1, 3, 4, 5, 9, 43])
 def test_cholesky_four_rows_at_a_time_gives_the_row_by_row_bits(n: int) -> None:
     """The interleaved factorisation sums every entry in the same order: identical results."""
-    from fracpin.controllers.gain_kernel import _cholesky_solve
-
     rng = np.random.default_rng(n)
     A = _spd(rng, n)
     b = rng.standard_normal(n)

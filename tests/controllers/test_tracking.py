@@ -7,6 +7,7 @@ import pytest
 
 import fracpin as fp
 from fracpin.controllers import SlidingSurface
+from fracpin.controllers.tracking import feedback_torque
 
 
 def test_reference_motion_definitions() -> None:
@@ -75,3 +76,21 @@ def test_compiled_fast_path_equals_numpy_arithmetic() -> None:
     later = surface(q_d, v_d, q, v, a_d)  # a new call does not overwrite the last state
     assert not np.shares_memory(later.s, fast.s)
     np.testing.assert_array_equal(fast.s, slow.s)
+
+
+@pytest.mark.parametrize("armature", [False, True])
+@pytest.mark.parametrize("layout", ["C", "F"])
+def test_feedback_torque_equals_numpy_to_rounding(armature: bool, layout: str) -> None:
+    """The compiled Y theta - KD s (+ I_a a_r) is numpy's to 1e-12 relative; NaN is flagged."""
+    rng = np.random.default_rng(7)
+    nv, dim = 7, 43
+    Y = np.asarray(rng.standard_normal((nv, dim)), order=layout)
+    theta, s, a_r = rng.standard_normal(dim), rng.standard_normal(nv), rng.standard_normal(nv)
+    KD = rng.standard_normal((nv, nv))
+    inertia = rng.random(nv) if armature else np.zeros(0)
+    tau = np.empty(nv)
+    assert feedback_torque(Y, theta, KD, s, a_r, inertia, tau)
+    expected = Y @ theta - KD @ s + (inertia * a_r if armature else 0.0)
+    np.testing.assert_allclose(tau, expected, rtol=1e-12, atol=1e-12 * np.abs(expected).max())
+    theta[3] = np.nan
+    assert not feedback_torque(Y, theta, KD, s, a_r, inertia, tau)

@@ -37,7 +37,7 @@ from ..robots.robot import Robot, require_robot
 from ..types import Diagnostics, FloatArray
 from ..validation import as_gain, as_vector, positive_scalar
 from .sampling import closed_loop_rate, period_hint, warn_if_coarse
-from .tracking import SlidingSurface, TrackingState
+from .tracking import SlidingSurface, TrackingState, feedback_torque
 
 
 class AdaptiveControllerBase:
@@ -111,6 +111,8 @@ class AdaptiveControllerBase:
         self.armature: FloatArray | None = (
             known.copy() if np.any(known) and not identified else None
         )
+        self._KD = np.ascontiguousarray(self.KD)
+        self._armature_or_none = np.zeros(0) if self.armature is None else self.armature.copy()
 
     @property
     def friction(self) -> str | None:
@@ -173,10 +175,17 @@ class AdaptiveControllerBase:
                 loop diverged); the message says when and what to change
                 (:func:`~fracpin.controllers.sampling.period_hint`).
         """
-        tau = Y @ self._theta - self.KD @ ref.s
-        if self.armature is not None:
-            tau += self.armature * ref.a_r
-        if not (tau @ tau < math.inf and self._theta @ self._theta < math.inf):
+        tau = np.empty(self.nv)
+        try:  # one compiled pass (float64 vectors: the controller's own arrays)
+            finite = feedback_torque(
+                Y, self._theta, self._KD, ref.s, ref.a_r, self._armature_or_none, tau
+            )
+        except TypeError:  # another layout or type: numpy
+            tau = Y @ self._theta - self.KD @ ref.s
+            if self.armature is not None:
+                tau += self.armature * ref.a_r
+            finite = bool(tau @ tau < math.inf and self._theta @ self._theta < math.inf)
+        if not finite:
             self._diverged(t, ref, tau)
         return np.asarray(tau, dtype=float)
 

@@ -90,6 +90,54 @@ def _surface_kernel(
     return 0 if np.isfinite(total) else 2
 
 
+@numba.njit(
+    "b1(f8[:, :], f8[::1], f8[:, ::1], f8[:], f8[:], f8[::1], f8[::1])", cache=True, nogil=True
+)
+def feedback_torque(
+    Y: FloatArray,
+    theta: FloatArray,
+    KD: FloatArray,
+    s: FloatArray,
+    a_r: FloatArray,
+    armature: FloatArray,
+    tau: FloatArray,
+) -> bool:
+    r"""Write :math:`\tau = Y\hat\theta - K_D s\;(+ I_a \ddot q_r)` to ``tau``; False: not finite.
+
+    One compiled pass for what numpy does in five calls; the sums run in
+    index order (numpy's BLAS may group them otherwise: the same to rounding).
+
+    Args:
+        Y: Slotine–Li regressor ``(nv, dim)``.
+        theta: Estimate ``(dim,)``.
+        KD: Damping gain ``(nv, nv)``.
+        s: Sliding variable ``(nv,)``.
+        a_r: Reference acceleration ``(nv,)``.
+        armature: Known rotor inertias ``(nv,)``, or empty for none.
+        tau: Output ``(nv,)`` [N m].
+
+    Returns:
+        Whether the torque and the estimate are finite.
+    """
+    nv, dim = Y.shape
+    total = 0.0
+    for a in range(dim):
+        total += theta[a] * theta[a]
+    for i in range(nv):
+        value = 0.0
+        for a in range(dim):
+            value += Y[i, a] * theta[a]
+        damping = 0.0
+        for j in range(nv):
+            damping += KD[i, j] * s[j]
+        value -= damping
+        if armature.size:
+            value += armature[i] * a_r[i]
+        tau[i] = value
+        total += value * value
+    return bool(np.isfinite(total))
+
+
 class SlidingSurface:
     r"""Computes :class:`TrackingState` for a robot and a gain :math:`\Lambda`.
 
@@ -188,4 +236,4 @@ class SlidingSurface:
         )
 
 
-__all__ = ["SlidingSurface", "TrackingState"]
+__all__ = ["SlidingSurface", "TrackingState", "feedback_torque"]
