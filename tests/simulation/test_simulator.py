@@ -253,3 +253,20 @@ def test_controller_divergence_gets_the_partial_result():
     assert info.value.result is not None
     assert 0.0 < info.value.time < 0.2
     assert "too coarse for KD/min eig(M)" in str(info.value)
+
+
+def test_a_subclass_returning_nan_is_still_checked_by_simulate():
+    """Only fracpin's own controller classes skip simulate's torque test: a subclass is checked."""
+
+    class Broken(fp.CompositeAdaptiveController):
+        def update(self, t, q, v, q_d, v_d, a_d):
+            tau = super().update(t, q, v, q_d, v_d, a_d)
+            return tau * np.nan if t >= 0.01 else tau
+
+    robot = fp.load_robot("planar_2link")
+    controller = Broken(robot, Lambda=20.0, KD=50.0, Gamma=1.0, lam_f=50.0, dt=1e-3)
+    trajectory = fp.trajectories.Cosine([0.3, 0.2], [0.5, 0.5])
+    with pytest.raises(SimulationDiverged) as info:
+        simulate(robot, controller, trajectory, duration=0.05, dt=1e-3, progress=False)
+    assert info.value.result is not None
+    assert info.value.time == pytest.approx(0.01)

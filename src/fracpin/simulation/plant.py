@@ -11,6 +11,7 @@ dynamics through the plant protocol (what :func:`~fracpin.simulate` makes of a
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from typing import Any
 
@@ -54,10 +55,8 @@ def plant_dynamics(
         import pinocchio as pin
 
         if isinstance(model, pin.Model):
-            data = model.createData()
-
-            def aba(q: FloatArray, v: FloatArray, tau: FloatArray) -> FloatArray:
-                return pin.aba(model, data, q, v, tau)
+            # pin.aba itself, bound to the model and a data (no Python frame a call)
+            aba: Callable[..., FloatArray] = functools.partial(pin.aba, model, model.createData())
 
             reference = np.asarray(plant.forward_dynamics(q0, v_test, tau_test), dtype=float)
             if np.allclose(aba(q0, v_test, tau_test), reference, rtol=1e-10, atol=1e-10):

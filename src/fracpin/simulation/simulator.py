@@ -31,6 +31,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..controllers.composite import CompositeAdaptiveController
+from ..controllers.slotine_li import SlotineLiController
 from ..errors import DimensionError, FracpinError, FracpinWarning, SimulationDiverged
 from ..types import (
     Controller,
@@ -157,6 +159,10 @@ def _run(
     speed2 = setup.max_speed**2
     has_theta, has_diag = rec.has_theta, hasattr(controller, "diagnostics")
     notify = controller.notify_applied_torque if isinstance(controller, TorqueFeedback) else None
+    # fracpin's adaptive controllers (exactly these classes, not subclasses that may
+    # override update) raise SimulationDiverged on a non-finite torque themselves
+    # (caught below): their torque needs no second test here
+    trusted = type(controller) in (CompositeAdaptiveController, SlotineLiController)
     q, v = setup.q0.copy(), setup.v0.copy()
     q_d: Any = setup.q_d0
     v_d: Any = setup.v_d0
@@ -192,18 +198,20 @@ def _run(
                 q_m, v_m = sensor.measure(q, v)
                 qm_rec[k] = q_m  # type: ignore[index]
                 vm_rec[k] = v_m  # type: ignore[index]
+            check = not trusted
             try:
                 tau = np.asarray(controller.update(t, q_m, v_m, q_d, v_d, a_d), dtype=float)
             except SimulationDiverged as exc:  # the controller's own check: add the run's
                 if getattr(exc, "result", None) is not None:
                     raise
                 tau = np.full(setup.nv, np.nan)  # hint (the plant's M) and the partial result
+                check = True
             if k == 0:
                 tau = _check_first_torque(tau, setup.nv)
                 if has_diag:
                     rec.init_diagnostics(controller.diagnostics)
                     pairs = [(key, rec.diag[key]) for key in rec.diag_keys]
-            if not tau @ tau < math.inf:
+            if check and not tau @ tau < math.inf:
                 raise_bad_torque(setup, controller, trajectory, rec, rows, t, tau, meta)
             if tau_cmd is not None:
                 tau_cmd[k] = tau
