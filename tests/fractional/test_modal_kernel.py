@@ -26,3 +26,33 @@ def test_flush_sets_only_tiny_states_to_zero() -> None:
     state = np.array([[1e-250, -1e-250, 1e-10], [-3.0, 1e-201, 0.0]])
     flush_tiny(state, 1e-200)
     np.testing.assert_array_equal(state, [[0.0, 0.0, 1e-10], [-3.0, 0.0, 0.0]])
+
+
+def _dense_step(
+    poles: np.ndarray, out: np.ndarray, state: np.ndarray, u: np.ndarray, y: np.ndarray
+) -> None:
+    """The kernel's arithmetic without skipping zero weights (zero-order hold), in Python."""
+    m = poles.size
+    for j in range(out.shape[0]):
+        y[j] = out[j, m] * u
+    for i in range(m):
+        for j in range(out.shape[0]):
+            y[j] = y[j] + out[j, i] * state[i]
+        state[i] = poles[i] * state[i] + u
+
+
+def test_a_bank_skipping_zero_weights_gives_the_dense_bits() -> None:
+    """Block-sparse output weights (one order's modes per row): the same bits as the dense sum."""
+    rng = np.random.default_rng(0)
+    poles = rng.uniform(0.1, 0.99, 7)
+    out = np.zeros((3, 8))
+    out[0, 0], out[1, 1:4], out[2, 4:7] = 0.4, rng.random(3), rng.random(3)
+    out[:, 7] = rng.random(3)  # direct terms
+    state, state_ref = np.zeros((7, 5)), np.zeros((7, 5))
+    y, y_ref = np.empty((3, 5)), np.empty((3, 5))
+    for _ in range(40):
+        u = rng.standard_normal(5)
+        modal_step(poles, out, state, np.zeros(5), u, y, False)
+        _dense_step(poles, out, state_ref, u, y_ref)
+        np.testing.assert_array_equal(y, y_ref)
+    np.testing.assert_array_equal(state, state_ref)

@@ -30,6 +30,8 @@ def modal_step(
 
     ``y[j] = sum_i out[j, i] z_i + out[j, m] u (+ out[j, m + 1] u_prev)``, then
     ``z_i <- poles[i] z_i + u`` (and ``u_prev <- u`` with first-order hold).
+    Zero weights are skipped (in a bank of orders, two thirds of ``out`` for
+    three orders): adding ``0 * z`` changes no finite sum but the sign of a zero.
 
     Args:
         poles: Decay factors ``(m,)``.
@@ -55,6 +57,8 @@ def modal_step(
         z = state[i]
         for j in range(n_out):
             weight = out[j, i]
+            if weight == 0.0:  # a bank: each order's modes feed its own output only
+                continue
             row = y[j]
             for c in range(n):
                 row[c] += weight * z[c]
