@@ -23,8 +23,8 @@ def _gains(Gamma: np.ndarray, kind: str, integration: str) -> tuple[AdaptationGa
 
 @pytest.mark.parametrize(
     ("kind", "integration"),
-    [("constant", "implicit_euler"), ("least_squares", "implicit_euler"),
-     ("least_squares", "midpoint")],
+    [("constant", "implicit_euler"), ("constant", "midpoint"),
+     ("least_squares", "implicit_euler"), ("least_squares", "midpoint")],
 )  # fmt: skip
 @pytest.mark.parametrize("diagonal", [False, True])
 @pytest.mark.parametrize(("nv", "dim"), [(2, 4), (7, 43)])
@@ -142,3 +142,12 @@ def test_midpoint_not_positive_definite_solves_the_same_averages() -> None:
     expected = reference.step(np.zeros(3), np.ones(3), 2.0 * W, np.ones(1))
     np.testing.assert_array_equal(theta, expected)
     assert np.all(np.isfinite(theta))
+
+
+def test_constant_midpoint_step_on_non_finite_data_gives_nan_not_an_exception() -> None:
+    """A diverged loop (NaN in W): NaN estimate, which the controller reports, no LinAlgError."""
+    gain = AdaptationGain(np.eye(3), "constant", 1e-3)
+    W = np.ones((2, 3))
+    gain.step(np.zeros(3), np.ones(3), W, np.ones(2))
+    theta = gain.step(np.zeros(3), np.ones(3), np.full((2, 3), np.nan), np.ones(2))
+    assert np.all(np.isnan(theta))

@@ -65,8 +65,9 @@ from scipy.linalg import lapack
 
 from ..types import FloatArray
 from ..validation import as_gain, check_choice, positive_scalar
+from .constant_kernel import midpoint_constant_step
 from .gain_kernel import constant_step, least_squares_step, midpoint_least_squares_step
-from .gain_numpy import exact_constant_step, fallback_solve, woodbury_apply
+from .gain_numpy import MidpointBuffer, exact_constant_step, fallback_solve, woodbury_apply
 
 GAIN_KINDS = ("constant", "least_squares")
 INTEGRATIONS = ("midpoint", "implicit_euler")
@@ -128,8 +129,7 @@ class AdaptationGain:
             self._R_factor = np.asarray(np.linalg.cholesky(self.R).T, dtype=float)
         off_diagonal = self.Gamma - np.diag(np.diag(self.Gamma))
         self._Gamma_diag = None if np.any(off_diagonal) else np.diag(self.Gamma).copy()
-        self._started = False  # midpoint: the first sample of the run has been kept
-        self._midpoint = np.zeros((2, 0, 0))  # midpoint: previous sample's data, and averages
+        self._midpoint = MidpointBuffer(self.dim)  # the previous sample's data, and averages
         # The compiled least-squares step (gain_kernel) covers the identity weight
         # without forgetting, for both integrations; the constant gain's, the
         # implicit Euler step only (the midpoint one is an exponential).
@@ -148,7 +148,7 @@ class AdaptationGain:
     def reset(self) -> None:
         r"""Return to :math:`P = \Gamma` and forget the previous sample."""
         self.P_inv = self.Gamma_inv.copy()
-        self._started = False
+        self._midpoint.started = False
         self._spare = np.zeros((self.dim, self.dim))
         self.residual = _EMPTY
 
@@ -182,42 +182,37 @@ class AdaptationGain:
         if self._R_factor is not None:
             W = self._R_factor @ W
             y = self._R_factor @ y
-        if not self._started:  # the first sample of a run: theta is the initial estimate
-            self._keep(W, y, Yts)
+        midpoint = self._midpoint
+        if not midpoint.started:  # the first sample of a run: theta is the initial estimate
+            midpoint.keep(W, y, Yts)
             return np.array(theta, dtype=float)
+        if compiled and self.kind == "constant":
+            return self._compiled_constant(theta, Yts, W, y)
         if compiled and self.kind == "least_squares":
             theta_next = self._compiled_midpoint(theta, Yts, W, y)
             if theta_next is not None:
                 return theta_next
-            W, y, Yts = self._views(1, W.shape)  # not SPD: the numpy solve on the same averages
+            W, y, Yts = midpoint.views(1, W.shape)  # not SPD: the numpy solve, same averages
         else:
-            previous = self._views(0, W.shape)
-            W_now, y_now, Yts_now = W, y, Yts
-            W = 0.5 * (previous[0] + W)
-            y = 0.5 * (previous[1] + y)
-            Yts = 0.5 * (previous[2] + Yts)
-            self._keep(W_now, y_now, Yts_now)
+            W, y, Yts = midpoint.average(W, y, Yts)
         if self.kind == "constant":
             return self._exact_constant(theta, Yts, W, y)
         return self._least_squares_midpoint(theta, Yts, W, y)
 
-    def _views(self, row: int, shape: tuple[int, ...]) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """``(W, y, Yts)`` in ``_midpoint[row]``: 0 the previous sample's, 1 their averages."""
-        nv, dim = shape
-        data = self._midpoint[row]
-        return data[:nv, :dim], data[nv, :nv], data[nv + 1, :dim]
-
-    def _keep(self, W: FloatArray, y: FloatArray, Yts: FloatArray) -> None:
-        """Copy this sample's data (the next period's start) into ``_midpoint[0]``."""
+    def _compiled_constant(
+        self, theta: FloatArray, Yts: FloatArray, W: FloatArray, y: FloatArray
+    ) -> FloatArray:
+        """The exact constant-gain midpoint step in one compiled call (:mod:`.constant_kernel`)."""
         nv = W.shape[0]
-        shape = (2, nv + 2, max(nv, self.dim))
-        if self._midpoint.shape != shape:
-            self._midpoint = np.zeros(shape)
-        previous = self._views(0, W.shape)
-        previous[0][...] = W
-        previous[1][...] = y
-        previous[2][...] = Yts
-        self._started = True
+        if self._work.shape != (nv + 4, max(nv, self.dim)):
+            self._work = np.zeros((nv + 4, max(nv, self.dim)))
+        self._turn ^= 1
+        theta_next = self._estimates[self._turn]
+        midpoint_constant_step(
+            self._gamma_kernel, self._Gamma_diag is not None, W, y, theta, Yts, self.dt,
+            self._midpoint.data, self._work, theta_next,
+        )  # fmt: skip
+        return theta_next
 
     def _compiled_midpoint(
         self, theta: FloatArray, Yts: FloatArray, W: FloatArray, y: FloatArray
@@ -226,7 +221,7 @@ class AdaptationGain:
         theta_next = self._prepare(W.shape[0])
         spare = self._spare
         done = midpoint_least_squares_step(
-            self.P_inv, spare, W, y, theta, Yts, self.dt, self._work, self._midpoint,
+            self.P_inv, spare, W, y, theta, Yts, self.dt, self._work, self._midpoint.data,
             theta_next, self.residual,
         )  # fmt: skip
         self.residual = _EMPTY  # of the midpoint data, not of this sample's

@@ -1,10 +1,12 @@
 r"""The numpy steps of :class:`~fracpin.controllers.gain.AdaptationGain` with a constant gain.
 
-What the compiled kernels (:mod:`~fracpin.controllers.gain_kernel`) do not
-cover: the exact (exponential) midpoint step of the constant gain, the
-Woodbury form of its implicit Euler step with any weight ``R``, and the
-least-squares fallback for a numerically singular system. See
-:mod:`fracpin.controllers.gain` for the schemes.
+What the compiled kernels (:mod:`~fracpin.controllers.gain_kernel`,
+:mod:`~fracpin.controllers.constant_kernel`) do not cover, or cover only for
+the identity weight: the exact (exponential) midpoint step of the constant
+gain, the Woodbury form of its implicit Euler step with any weight ``R``, the
+least-squares fallback for a numerically singular system, and the buffer of
+the midpoint scheme's previous sample. See :mod:`fracpin.controllers.gain`
+for the schemes.
 """
 
 from __future__ import annotations
@@ -103,6 +105,51 @@ def woodbury_apply(
     return np.asarray(x - G @ z, dtype=float)
 
 
+class MidpointBuffer:
+    """The previous sample's ``(W, y, Y^T s)`` and the period's averages, preallocated.
+
+    ``data`` is ``(2, nv + 2, max(nv, dim))``: ``data[0]`` the previous sample
+    (``W`` in rows ``:nv``, ``y`` in row ``nv``, :math:`Y^Ts` in row ``nv + 1``),
+    ``data[1]`` the averages, as the compiled midpoint steps read and write them.
+
+    Args:
+        dim: Number of parameters.
+    """
+
+    def __init__(self, dim: int) -> None:
+        self.dim = int(dim)
+        self.data = np.zeros((2, 0, 0))
+        self.started = False
+        """Whether a first sample has been kept since the last reset."""
+
+    def views(self, row: int, shape: tuple[int, ...]) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``(W, y, Yts)`` in ``data[row]`` (0: the previous sample's, 1: the averages)."""
+        nv, dim = shape
+        data = self.data[row]
+        return data[:nv, :dim], data[nv, :nv], data[nv + 1, :dim]
+
+    def keep(self, W: FloatArray, y: FloatArray, Yts: FloatArray) -> None:
+        """Copy this sample's data (the next period's start) into ``data[0]``."""
+        nv = W.shape[0]
+        shape = (2, nv + 2, max(nv, self.dim))
+        if self.data.shape != shape:
+            self.data = np.zeros(shape)
+        previous = self.views(0, W.shape)
+        previous[0][...] = W
+        previous[1][...] = y
+        previous[2][...] = Yts
+        self.started = True
+
+    def average(
+        self, W: FloatArray, y: FloatArray, Yts: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Return the averages with the previous sample (new arrays), then keep this one."""
+        previous = self.views(0, W.shape)
+        means = (0.5 * (previous[0] + W), 0.5 * (previous[1] + y), 0.5 * (previous[2] + Yts))
+        self.keep(W, y, Yts)
+        return means
+
+
 def fallback_solve(matrix: FloatArray, rhs: FloatArray) -> FloatArray:
     """Least-squares solve; NaN (not LinAlgError) when the loop already diverged (non-finite data).
 
@@ -114,4 +161,4 @@ def fallback_solve(matrix: FloatArray, rhs: FloatArray) -> FloatArray:
     return np.asarray(np.linalg.lstsq(matrix, rhs, rcond=None)[0], dtype=float)
 
 
-__all__ = ["exact_constant_step", "fallback_solve", "psi", "woodbury_apply"]
+__all__ = ["MidpointBuffer", "exact_constant_step", "fallback_solve", "psi", "woodbury_apply"]
