@@ -94,3 +94,21 @@ def test_feedback_torque_equals_numpy_to_rounding(armature: bool, layout: str) -
     np.testing.assert_allclose(tau, expected, rtol=1e-12, atol=1e-12 * np.abs(expected).max())
     theta[3] = np.nan
     assert not feedback_torque(Y, theta, KD, s, a_r, inertia, tau)
+
+
+def test_compiled_surface_gives_the_regressor_halves_bit_for_bit() -> None:
+    """ref.halves = 0.5 (v ± v_r), and the Slotine–Li regressor from them is the same bits."""
+    robot = fp.load_robot("ur5")
+    surface = SlidingSurface(robot, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
+    rng = np.random.default_rng(3)
+    q, v, q_d, v_d, a_d = (rng.standard_normal(6) for _ in range(5))
+    ref = surface(q, v, q_d, v_d, a_d)
+    assert ref.halves is not None
+    np.testing.assert_array_equal(ref.halves[0], 0.5 * (v + ref.v_r))
+    np.testing.assert_array_equal(ref.halves[1], 0.5 * (v - ref.v_r))
+    regressor = fp.Regressor(robot)
+    with_halves = regressor.slotine_li_trusted(ref.q, ref.v, ref.v_r, ref.a_r, ref.halves).copy()
+    np.testing.assert_array_equal(
+        with_halves, regressor.slotine_li_trusted(ref.q, ref.v, ref.v_r, ref.a_r)
+    )
+    assert SlidingSurface(robot, np.eye(6) + 0.1)(q, v, q_d, v_d, a_d).halves is None  # numpy

@@ -162,7 +162,7 @@ class AdaptiveControllerBase:
 
     def sl_regressor(self, ref: TrackingState) -> FloatArray:
         r"""Slotine–Li regressor :math:`Y(q, \dot q, \dot q_r, \ddot q_r)`, shape (nv, dim)."""
-        Y = self.regressor.slotine_li_trusted(ref.q, ref.v, ref.v_r, ref.a_r)  # ref is checked
+        Y = self.regressor.slotine_li_trusted(ref.q, ref.v, ref.v_r, ref.a_r, ref.halves)
         if self._gather is not None:
             return Y.take(self._gather).T  # = Y[:, columns] (Fortran order), faster
         return self.project(Y)

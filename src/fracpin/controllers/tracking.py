@@ -45,6 +45,9 @@ class TrackingState:
         s: Sliding variable, shape (nv,) [rad/s].
         v_r: Reference velocity :math:`\dot q_r`, shape (nv,) [rad/s].
         a_r: Reference acceleration :math:`\ddot q_r`, shape (nv,) [rad/s^2].
+        halves: :math:`(\dot q + \dot q_r)/2` and :math:`(\dot q - \dot q_r)/2`, shape
+            (2, nv), the velocities of the Slotine–Li regressor's polarisation, when
+            the compiled surface computed them (else ``None``).
     """
 
     q: FloatArray
@@ -54,6 +57,7 @@ class TrackingState:
     s: FloatArray
     v_r: FloatArray
     a_r: FloatArray
+    halves: FloatArray | None = None
 
 
 @numba.njit("i8(f8[:], f8[:], f8[:], f8[:], f8[:], f8[::1], f8[:, ::1])", cache=True, nogil=True)
@@ -68,10 +72,13 @@ def _surface_kernel(
 ) -> int:
     """Rows of ``out``: e, e_dot, s, v_r, a_r with a diagonal gain ``lam`` (vector space).
 
-    The same elementwise arithmetic as :meth:`SlidingSurface._compute`.
+    The same elementwise arithmetic as :meth:`SlidingSurface._compute`; rows 5
+    and 6 (if ``out`` has them): ``0.5 * (v + v_r)`` and ``0.5 * (v - v_r)``, as
+    :meth:`~fracpin.regressors.regressor.Regressor.slotine_li_trusted` computes them.
     Returns 0, 1 if a size is wrong, 2 if ``s`` or ``a_r`` is not finite.
     """
     n = lam.size
+    halves = out.shape[0] >= 7
     if q.size != n or v.size != n or q_d.size != n or v_d.size != n or a_d.size != n:
         return 1
     total = 0.0
@@ -84,8 +91,12 @@ def _surface_kernel(
         out[0, i] = e
         out[1, i] = e_dot
         out[2, i] = s
-        out[3, i] = v_d[i] - lam_e
+        v_r = v_d[i] - lam_e
+        out[3, i] = v_r
         out[4, i] = a_r
+        if halves:
+            out[5, i] = 0.5 * (v[i] + v_r)
+            out[6, i] = 0.5 * (v[i] - v_r)
         total += s * s + a_r * a_r
     return 0 if np.isfinite(total) else 2
 
@@ -205,14 +216,14 @@ class SlidingSurface:
         fast path is one compiled call, with the same arithmetic.
         """
         if self._compiled:
-            rows = np.empty((5, self.nv))
+            rows = np.empty((7, self.nv))
             try:
                 status = _surface_kernel(q, v, q_d, v_d, a_d, self._diagonal, rows)  # type: ignore[arg-type]
             except TypeError:  # not float64 vectors: the checked path below
                 status = 1
             if status == 0:
-                e, e_dot, s, v_r, a_r = rows
-                return TrackingState(q=q, v=v, e=e, e_dot=e_dot, s=s, v_r=v_r, a_r=a_r)  # type: ignore[arg-type]
+                e, e_dot, s, v_r, a_r = rows[:5]
+                return TrackingState(q, v, e, e_dot, s, v_r, a_r, rows[5:])  # type: ignore[arg-type]
         elif self._well_formed(q, v, q_d, v_d, a_d):
             ref = self._compute(q, v, q_d, v_d, a_d)  # type: ignore[arg-type]
             if math.isfinite(ref.s @ ref.s + ref.a_r @ ref.a_r):

@@ -221,13 +221,21 @@ class Regressor:
         return self._finite(Y, inputs, checked, names)
 
     def slotine_li_trusted(
-        self, q: FloatArray, v: FloatArray, vr: FloatArray, ar: FloatArray
+        self,
+        q: FloatArray,
+        v: FloatArray,
+        vr: FloatArray,
+        ar: FloatArray,
+        halves: FloatArray | None = None,
     ) -> FloatArray:
-        """:meth:`slotine_li` without input checks: finite float64 vectors of the right sizes."""
-        Y = pin.computeJointTorqueRegressor(self._model, self._data, q, 0.5 * (v + vr), ar)
-        Y -= pin.computeJointTorqueRegressor(
-            self._model0, self._data0, q, 0.5 * (v - vr), self._zero
-        )
+        """:meth:`slotine_li` without input checks: finite float64 vectors of the right sizes.
+
+        ``halves``: ``0.5 * (v + vr)`` and ``0.5 * (v - vr)`` as rows ``(2, nv)``, if
+        the caller has them already (the compiled sliding surface).
+        """
+        plus, minus = (0.5 * (v + vr), 0.5 * (v - vr)) if halves is None else halves
+        Y = pin.computeJointTorqueRegressor(self._model, self._data, q, plus, ar)
+        Y -= pin.computeJointTorqueRegressor(self._model0, self._data0, q, minus, self._zero)
         if self._extended:
             return self._join(Y, self.terms.slotine_li(vr, ar))
         return Y
