@@ -529,3 +529,21 @@ def test_constructor_arguments_are_copied() -> None:
     fresh = _paper_controller(robot)
     np.testing.assert_array_equal(_own_loop(mutated, 200, False), _own_loop(fresh, 200, False))
     np.testing.assert_array_equal(mutated.diagnostics["V"], fresh.diagnostics["V"])
+
+
+def test_lyapunov_diagnostic_equals_the_checked_momentum_formula() -> None:
+    """V from the unchecked momentum pass: the public regressor's formula, bit for bit."""
+    robot = fp.load_robot("planar_2link")
+    ctrl = _paper_controller(robot, alphas=[1.0, 0.5], alpha=None)
+    rng = np.random.default_rng(1)
+    q, v, zero = np.array([0.3, -0.2]), np.array([0.5, 1.0]), np.zeros(2)
+    for k in range(30):
+        q_d = q + 0.01 * rng.standard_normal(2)
+        ctrl.update(k * DT, q, v, q_d, zero, zero)
+        ref = ctrl.surface(q, v, q_d, zero, zero)
+        Y_p = ctrl.project(ctrl.regressor.momentum(ref.q, ref.s))
+        error = ctrl.theta - paper.THETA_STAR
+        expected = 0.5 * float(ref.s @ (Y_p @ paper.THETA_STAR)) + 0.5 * float(
+            error @ ctrl.adaptation.P_inv @ error
+        )
+        assert ctrl.diagnostics["V"] == expected
