@@ -333,3 +333,13 @@ def test_terms_batch_and_checks():
         fp.Regressor(robot, friction="stiction")
     with pytest.raises(ParameterError, match="armature"):
         fp.Regressor(robot, armature="unknown")
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_momentum_trusted_equals_momentum(compiled: bool) -> None:
+    """The unchecked momentum regressor has the checked one's values, bit for bit."""
+    robot = fp.load_robot("panda")
+    reg = fp.Regressor(robot, compiled=compiled)
+    rng = np.random.default_rng(4)
+    q, v = robot.random_configuration(rng), rng.standard_normal(robot.nv)
+    np.testing.assert_array_equal(reg.momentum_trusted(q, v), reg.momentum(q, v))

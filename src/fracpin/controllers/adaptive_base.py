@@ -208,21 +208,12 @@ class AdaptiveControllerBase:
             result=None,
         )
 
-    def _momentum(self, q: FloatArray, v: FloatArray) -> FloatArray:
-        """The momentum regressor of checked ``q, v``: the compiled pass without checks or copy.
-
-        Its values are :meth:`Regressor.momentum`'s; the buffer is the regressor's own.
-        """
-        if self.regressor._static is not None:
-            return self.regressor.momentum_beta_trusted(q, v)[0]
-        return self.regressor.momentum(q, v)
-
     def record(self, ref: TrackingState, P_inv: FloatArray, **extra: FloatArray | float) -> None:
         """Store the diagnostics of this step (with ``theta_error`` and ``V`` if known)."""
         last: Diagnostics = {"e": ref.e, "s": ref.s, **extra}
         if self.theta_true is not None:
             error = self._theta - self.theta_true
-            Y_p = self.project(self._momentum(ref.q, ref.s))  # ref is checked
+            Y_p = self.project(self.regressor.momentum_trusted(ref.q, ref.s))  # ref is checked
             kinetic = float(ref.s @ (Y_p @ self.theta_true))
             if self.armature is not None:
                 kinetic += float(ref.s @ (self.armature * ref.s))

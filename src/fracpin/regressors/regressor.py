@@ -257,6 +257,15 @@ class Regressor:
             Y = self._join(Y, self.terms.momentum(vv))
         return self._finite(Y, inputs, checked, names)
 
+    def momentum_trusted(self, q: FloatArray, v: FloatArray) -> FloatArray:
+        """:meth:`momentum` without input checks: finite float64 vectors of the right sizes.
+
+        With the compiled pass, this regressor's own buffer (overwritten by the next call).
+        """
+        if self._static is not None:
+            return self.momentum_beta_trusted(q, v)[0]
+        return self.momentum(q, v)
+
     def gravity(self, q: ArrayLike) -> FloatArray:
         r"""Return ``Y`` with :math:`Y\pi = g(q)`."""
         names = ("q",)
