@@ -679,3 +679,21 @@ def test_natural_gain_keeps_friction_non_negative_and_lets_offsets_change_sign()
         np.linalg.eigvalsh(pseudo_inertia(b))[0] for th in run.theta for b in th[:20].reshape(2, 10)
     ]
     assert min(smallest) > 0.0
+
+
+def test_lyapunov_diagnostic_equals_the_checked_momentum_formula() -> None:
+    """V from the unchecked momentum pass: the public regressor's formula, bit for bit."""
+    robot = fp.load_robot("planar_2link")
+    ctrl = _paper_controller(robot, alphas=[1.0, 0.5], alpha=None)
+    rng = np.random.default_rng(1)
+    q, v, zero = np.array([0.3, -0.2]), np.array([0.5, 1.0]), np.zeros(2)
+    for k in range(30):
+        q_d = q + 0.01 * rng.standard_normal(2)
+        ctrl.update(k * DT, q, v, q_d, zero, zero)
+        ref = ctrl.surface(q, v, q_d, zero, zero)
+        Y_p = ctrl.project(ctrl.regressor.momentum(ref.q, ref.s))
+        error = ctrl.theta - paper.THETA_STAR
+        expected = 0.5 * float(ref.s @ (Y_p @ paper.THETA_STAR)) + 0.5 * float(
+            error @ ctrl.adaptation.P_inv @ error
+        )
+        assert ctrl.diagnostics["V"] == expected

@@ -32,14 +32,19 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import FracpinError, ParameterError, SimulationDiverged
-from ..regressors.parametrization import StandardParameters, projector, resolve_model
+from ..regressors.parametrization import (
+    StandardParameters,
+    projector,
+    resolve_model,
+    selected_columns,
+)
 from ..regressors.regressor import Regressor
 from ..robots.robot import Robot, require_robot
 from ..types import Diagnostics, FloatArray
 from ..validation import as_gain, as_vector, positive_scalar
 from .natural_gain import NaturalGain
 from .sampling import closed_loop_rate, period_hint, warn_if_coarse
-from .tracking import SlidingSurface, TrackingState
+from .tracking import SlidingSurface, TrackingState, feedback_torque
 
 
 class AdaptiveControllerBase:
@@ -88,6 +93,14 @@ class AdaptiveControllerBase:
         )
         self.dim = int(self.parametrization.dim)
         self.project = projector(self.parametrization)
+        # base parameters: the Slotine–Li regressor's columns by one flat gather (take),
+        # transposed so that the result is laid out as Y[:, columns] (the same products)
+        columns = selected_columns(self.parametrization)
+        self._gather = (
+            None
+            if columns is None
+            else columns[:, None] + self.regressor.nparams * np.arange(self.nv)[None, :]
+        )
         self.Gamma = as_gain(Gamma, self.dim, "Gamma")
         if theta0 is None:
             # the model's own parameters (armature too, when identified); friction: zero
@@ -105,6 +118,8 @@ class AdaptiveControllerBase:
         self.armature: FloatArray | None = (
             known.copy() if np.any(known) and not identified else None
         )
+        self._KD = np.ascontiguousarray(self.KD)
+        self._armature_or_none = np.zeros(0) if self.armature is None else self.armature.copy()
 
     @property
     def friction(self) -> str | None:
@@ -154,7 +169,9 @@ class AdaptiveControllerBase:
 
     def sl_regressor(self, ref: TrackingState) -> FloatArray:
         r"""Slotine–Li regressor :math:`Y(q, \dot q, \dot q_r, \ddot q_r)`, shape (nv, dim)."""
-        Y = self.regressor.slotine_li_trusted(ref.q, ref.v, ref.v_r, ref.a_r)  # ref is checked
+        Y = self.regressor.slotine_li_trusted(ref.q, ref.v, ref.v_r, ref.a_r, ref.halves)
+        if self._gather is not None:
+            return Y.take(self._gather).T  # = Y[:, columns] (Fortran order), faster
         return self.project(Y)
 
     def torque(self, Y: FloatArray, ref: TrackingState, t: float) -> FloatArray:
@@ -165,10 +182,17 @@ class AdaptiveControllerBase:
                 loop diverged); the message says when and what to change
                 (:func:`~fracpin.controllers.sampling.period_hint`).
         """
-        tau = Y @ self._theta - self.KD @ ref.s
-        if self.armature is not None:
-            tau += self.armature * ref.a_r
-        if not (tau @ tau < math.inf and self._theta @ self._theta < math.inf):
+        tau = np.empty(self.nv)
+        try:  # one compiled pass (float64 vectors: the controller's own arrays)
+            finite = feedback_torque(
+                Y, self._theta, self._KD, ref.s, ref.a_r, self._armature_or_none, tau
+            )
+        except TypeError:  # another layout or type: numpy
+            tau = Y @ self._theta - self.KD @ ref.s
+            if self.armature is not None:
+                tau += self.armature * ref.a_r
+            finite = bool(tau @ tau < math.inf and self._theta @ self._theta < math.inf)
+        if not finite:
             self._diverged(t, ref, tau)
         return np.asarray(tau, dtype=float)
 
@@ -235,7 +259,7 @@ class AdaptiveControllerBase:
         last: Diagnostics = {"e": ref.e, "s": ref.s, **extra}
         if self.theta_true is not None:
             error = self._theta - self.theta_true
-            Y_p = self.project(self.regressor.momentum(ref.q, ref.s))
+            Y_p = self.project(self.regressor.momentum_trusted(ref.q, ref.s))  # ref is checked
             kinetic = float(ref.s @ (Y_p @ self.theta_true))
             if self.armature is not None:
                 kinetic += float(ref.s @ (self.armature * ref.s))

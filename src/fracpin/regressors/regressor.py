@@ -221,13 +221,21 @@ class Regressor:
         return self._finite(Y, inputs, checked, names)
 
     def slotine_li_trusted(
-        self, q: FloatArray, v: FloatArray, vr: FloatArray, ar: FloatArray
+        self,
+        q: FloatArray,
+        v: FloatArray,
+        vr: FloatArray,
+        ar: FloatArray,
+        halves: FloatArray | None = None,
     ) -> FloatArray:
-        """:meth:`slotine_li` without input checks: finite float64 vectors of the right sizes."""
-        Y = pin.computeJointTorqueRegressor(self._model, self._data, q, 0.5 * (v + vr), ar)
-        Y -= pin.computeJointTorqueRegressor(
-            self._model0, self._data0, q, 0.5 * (v - vr), self._zero
-        )
+        """:meth:`slotine_li` without input checks: finite float64 vectors of the right sizes.
+
+        ``halves``: ``0.5 * (v + vr)`` and ``0.5 * (v - vr)`` as rows ``(2, nv)``, if
+        the caller has them already (the compiled sliding surface).
+        """
+        plus, minus = (0.5 * (v + vr), 0.5 * (v - vr)) if halves is None else halves
+        Y = pin.computeJointTorqueRegressor(self._model, self._data, q, plus, ar)
+        Y -= pin.computeJointTorqueRegressor(self._model0, self._data0, q, minus, self._zero)
         if self._extended:
             return self._join(Y, self.terms.slotine_li(vr, ar))
         return Y
@@ -248,6 +256,15 @@ class Regressor:
         if self._extended:
             Y = self._join(Y, self.terms.momentum(vv))
         return self._finite(Y, inputs, checked, names)
+
+    def momentum_trusted(self, q: FloatArray, v: FloatArray) -> FloatArray:
+        """:meth:`momentum` without input checks: finite float64 vectors of the right sizes.
+
+        With the compiled pass, this regressor's own buffer (overwritten by the next call).
+        """
+        if self._static is not None:
+            return self.momentum_beta_trusted(q, v)[0]
+        return self.momentum(q, v)
 
     def gravity(self, q: ArrayLike) -> FloatArray:
         r"""Return ``Y`` with :math:`Y\pi = g(q)`."""
