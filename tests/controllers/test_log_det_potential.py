@@ -5,18 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from _pseudo_inertia_samples import consistent_parameters
 from fracpin.controllers.log_det_potential import LogDetPotential
 from fracpin.errors import ParameterError
-from fracpin.regressors.pseudo_inertia import parameters_of_pseudo_inertia, pseudo_inertia
-
-
-def _consistent(rng: np.random.Generator, nbodies: int) -> np.ndarray:
-    """Random strictly consistent standard parameters: J = L L^T + 0.1 I per body."""
-    out = []
-    for _ in range(nbodies):
-        L = rng.standard_normal((4, 4))
-        out.append(parameters_of_pseudo_inertia(L @ L.T + 0.1 * np.eye(4)))
-    return np.concatenate(out)
+from fracpin.regressors.pseudo_inertia import pseudo_inertia
 
 
 def _psi(gain: LogDetPotential, theta: np.ndarray) -> float:
@@ -41,7 +33,7 @@ def test_gradient_and_hessian_match_finite_differences() -> None:
     """The gradient and Hessian of psi equal central differences of psi and of the gradient."""
     rng = np.random.default_rng(0)
     gain = _gain()
-    theta = np.concatenate([_consistent(rng, 2), [0.3, 0.7]])
+    theta = np.concatenate([consistent_parameters(rng, 2), [0.3, 0.7]])
     h = 1e-6
     eye = np.eye(theta.size)
     fd_grad = np.array(
@@ -58,8 +50,8 @@ def test_divergence_is_zero_at_itself_positive_elsewhere_infinite_outside() -> N
     """D(a || a) = 0, D(a || b) > 0 for b != a, and D = inf when a is not consistent."""
     rng = np.random.default_rng(9)
     gain = _gain()
-    a = np.concatenate([_consistent(rng, 2), [0.1, 0.2]])
-    b = np.concatenate([_consistent(rng, 2), [0.3, 0.0]])
+    a = np.concatenate([consistent_parameters(rng, 2), [0.1, 0.2]])
+    b = np.concatenate([consistent_parameters(rng, 2), [0.3, 0.0]])
     assert abs(gain.divergence(a, a)) < 1e-12
     assert gain.divergence(a, b) > 0.0
     outside = a.copy()
@@ -83,7 +75,7 @@ def test_check_refuses_an_inconsistent_start() -> None:
     """check() raises on a body with an indefinite pseudo-inertia and on a negative friction."""
     rng = np.random.default_rng(8)
     gain = _gain()
-    good = np.concatenate([_consistent(rng, 2), [0.0, 0.1]])
+    good = np.concatenate([consistent_parameters(rng, 2), [0.0, 0.1]])
     gain.check(good)
     bad_body = good.copy()
     bad_body[10] = -1.0  # body 1's mass

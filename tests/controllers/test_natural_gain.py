@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from _pseudo_inertia_samples import consistent_parameters
 from fracpin.controllers.natural_gain import NaturalGain
 from fracpin.errors import FracpinError
 from fracpin.regressors.pseudo_inertia import (
@@ -13,15 +14,6 @@ from fracpin.regressors.pseudo_inertia import (
     pseudo_inertia,
     pseudo_inertia_adjoint,
 )
-
-
-def _consistent(rng: np.random.Generator, nbodies: int) -> np.ndarray:
-    """Random strictly consistent standard parameters: J = L L^T + 0.1 I per body."""
-    out = []
-    for _ in range(nbodies):
-        L = rng.standard_normal((4, 4))
-        out.append(parameters_of_pseudo_inertia(L @ L.T + 0.1 * np.eye(4)))
-    return np.concatenate(out)
 
 
 def _gain(nbodies: int = 2, extras: int = 2, dt: float = 1e-3, **kwargs) -> NaturalGain:
@@ -34,7 +26,7 @@ def test_small_step_follows_the_matrix_law() -> None:
     """As dt -> 0, (J+ - J)/dt -> -gamma J G J with tr(G J(d)) = g.d for all d."""
     rng = np.random.default_rng(1)
     gain = _gain(nbodies=1, extras=0, dt=1e-8)
-    theta = _consistent(rng, 1)
+    theta = consistent_parameters(rng, 1)
     g = rng.standard_normal(10)
     new = gain.step(theta, g, np.zeros((0, 10)), np.zeros(0))
     B = PSEUDO_INERTIA_BASIS.reshape(10, 16).T  # vec(J(e_k)) as columns
@@ -52,7 +44,7 @@ def test_step_satisfies_the_discrete_law() -> None:
     rng = np.random.default_rng(2)
     R = np.array([[2.0, 0.3, 0.0], [0.3, 1.0, 0.1], [0.0, 0.1, 0.5]])
     gain = _gain(dt=1e-2, R=R, signed=[True, True])
-    theta = np.concatenate([_consistent(rng, 2), [0.3, -0.2]])
+    theta = np.concatenate([consistent_parameters(rng, 2), [0.3, -0.2]])
     W, y, b = rng.standard_normal((3, 22)), rng.standard_normal(3), rng.standard_normal(22)
     new = gain.step(theta, b, W, y)
     lhs = gain.gradient(new) - gain.gradient(theta)
@@ -80,8 +72,8 @@ def test_identification_alone_decreases_the_bregman_divergence() -> None:
     """With W theta* = y and no tracking term, D(theta* || theta_k) never increases and falls."""
     rng = np.random.default_rng(4)
     gain = _gain(dt=5e-2, signed=[False, True])
-    truth = np.concatenate([_consistent(rng, 2), [0.5, -0.3]])
-    theta = np.concatenate([_consistent(rng, 2), [0.0, 0.0]])
+    truth = np.concatenate([consistent_parameters(rng, 2), [0.5, -0.3]])
+    theta = np.concatenate([consistent_parameters(rng, 2), [0.0, 0.0]])
     distances = [gain.divergence(truth, theta)]
     for _ in range(300):
         W = 3.0 * rng.standard_normal((3, 22))
@@ -95,7 +87,7 @@ def test_non_negative_columns_are_clipped_and_signed_ones_are_not() -> None:
     """A friction column kept >= 0 stops at 0; an offset column goes negative."""
     rng = np.random.default_rng(5)
     gain = _gain(dt=1.0, signed=[False, True])
-    theta = np.concatenate([_consistent(rng, 2), [0.1, 0.1]])
+    theta = np.concatenate([consistent_parameters(rng, 2), [0.1, 0.1]])
     b = np.zeros(22)
     b[20:] = 5.0  # pushes both extras down by 5 in one step
     new = gain.step(theta, b, np.zeros((0, 22)), np.zeros(0))
@@ -107,7 +99,7 @@ def test_inputs_are_not_kept_and_the_output_is_new() -> None:
     """The step reads its inputs only: overwriting them afterwards changes nothing."""
     rng = np.random.default_rng(6)
     gain, again = _gain(), _gain()
-    theta = np.concatenate([_consistent(rng, 2), [0.2, 0.2]])
+    theta = np.concatenate([consistent_parameters(rng, 2), [0.2, 0.2]])
     W, y, b = rng.standard_normal((3, 22)), rng.standard_normal(3), rng.standard_normal(22)
     args = [theta.copy(), b.copy(), W.copy(), y.copy()]
     first = gain.step(*args)
