@@ -149,7 +149,7 @@ def test_known_delay_recovers_the_estimate_without_delay():
 
     2-link, 5 s at 1 kHz; filters paired with the right torque (the state as measured for
     tracking): more than ten times closer than not compensated; with the state predicted
-    for tracking too (the default), also within 0.05 %.
+    for tracking too (predict_state=True), also within 0.05 %.
     """
     setup = prepare(fp.load_robot("planar_2link"), dt=DT, seed=0, maxiter=10)
     c = setup.controller

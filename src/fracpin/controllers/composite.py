@@ -138,7 +138,8 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
         predict_state: With a delay, the tracking law and the adaptation's
             tracking term use the state predicted now from the late one and the
             torques held since (:class:`~fracpin.controllers.state_prediction.StatePredictor`,
-            the model's dynamics); ``False``: the late state as measured.
+            the model's dynamics). Off by default: it needs a model whose
+            dynamics are close (see that module for what a 50 % error does).
 
     Example:
         >>> ctrl = CompositeAdaptiveController(
@@ -175,7 +176,7 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
         friction: str | None = None,
         armature: str = "known",
         delay: int = 0,
-        predict_state: bool = True,
+        predict_state: bool = False,
     ) -> None:
         super().__init__(
             robot,

@@ -25,6 +25,20 @@ prediction by about :math:`\delta\,\ddot q\,(d\Delta t)^2/2` in position and
 identification filters keep the measured state, paired with the torque that
 produced it (their identity :math:`W\theta^* = y` does not depend on the
 prediction).
+
+It is an option (``CompositeAdaptiveController(predict_state=True)``), off by
+default, because the prediction is only as good as the model's dynamics.
+Measured with the scenario table's setup (model inertias off by up to 50 %,
+1 ms late, 20 s, least squares with :func:`~fracpin.studies.gains.delay_scaling`):
+on UR5 the tracking RMS falls from 1.94 to 0.37 mrad (identification unchanged
+to 0.01 %); on Panda it rises from 1.8 to 7.9 mrad, and with friction and
+rotor inertia as well ("all together") the run with friction and armature
+columns diverges at 0.58 s: the nominal gravity and inertia errors of its
+light wrist bodies, divided by their small inertias, are large fake
+accelerations over the prediction horizon. A position-only prediction
+(:math:`q + d\Delta t\,\dot q`) did not help Panda either (1.9 mrad).
+With an accurate model the prediction removes the delay's lead entirely
+(tests: tracking error as without delay, within 10 %).
 """
 
 from __future__ import annotations
