@@ -18,6 +18,7 @@ import numba
 import numpy as np
 
 from ..types import FloatArray
+from .gain_kernel import average_with_previous
 
 #: Below this ``dt * sigma`` the step function uses its Taylor series (as the numpy step).
 _SERIES_BELOW = 1e-2
@@ -65,18 +66,8 @@ def midpoint_constant_step(
         theta_out: Set to the new estimate ``(dim,)``.
     """
     nv, dim = W.shape
-    previous = midpoint[0]
+    average_with_previous(midpoint, W, y, Yts)
     middle = midpoint[1]
-    for j in range(nv):
-        for a in range(dim):
-            w = W[j, a]
-            middle[j, a] = 0.5 * (previous[j, a] + w)
-            previous[j, a] = w
-        middle[nv, j] = 0.5 * (previous[nv, j] + y[j])
-        previous[nv, j] = y[j]
-    for a in range(dim):
-        middle[nv + 1, a] = 0.5 * (previous[nv + 1, a] + Yts[a])
-        previous[nv + 1, a] = Yts[a]
     Wm = middle[:nv, :dim]
     G = work[:nv, :dim]  # G^T = W Gamma, (nv, dim)
     rate = work[nv, :dim]

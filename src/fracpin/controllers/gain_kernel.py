@@ -89,6 +89,33 @@ def _cholesky_solve(A: FloatArray, L: FloatArray, x: FloatArray) -> bool:
 
 
 @numba.njit(cache=True, nogil=True)
+def average_with_previous(
+    midpoint: FloatArray, W: FloatArray, y: FloatArray, Yts: FloatArray
+) -> None:
+    r"""Average ``W``, ``y`` and :math:`Y^Ts` with the previous sample's, into ``midpoint[1]``.
+
+    ``midpoint`` is ``(2, nv + 2, max(nv, dim))``: ``[0]`` holds the previous
+    sample's ``W`` (rows ``:nv``), ``y`` (row ``nv``) and :math:`Y^Ts` (row
+    ``nv + 1``) and is replaced by this sample's.
+    """
+    nv, dim = W.shape
+    previous = midpoint[0]
+    middle = midpoint[1]
+    for j in range(nv):
+        for a in range(dim):
+            w = W[j, a]
+            middle[j, a] = 0.5 * (previous[j, a] + w)
+            previous[j, a] = w
+        value = y[j]
+        middle[nv, j] = 0.5 * (previous[nv, j] + value)
+        previous[nv, j] = value
+    for a in range(dim):
+        value = Yts[a]
+        middle[nv + 1, a] = 0.5 * (previous[nv + 1, a] + value)
+        previous[nv + 1, a] = value
+
+
+@numba.njit(cache=True, nogil=True)
 def _least_squares(
     P_inv: FloatArray,
     P_next: FloatArray,
@@ -204,20 +231,8 @@ def midpoint_least_squares_step(
         (the averages are in ``midpoint[1]`` all the same).
     """
     nv, dim = W.shape
-    previous = midpoint[0]
+    average_with_previous(midpoint, W, y, Yts)
     middle = midpoint[1]
-    for j in range(nv):
-        for a in range(dim):
-            w = W[j, a]
-            middle[j, a] = 0.5 * (previous[j, a] + w)
-            previous[j, a] = w
-        value = y[j]
-        middle[nv, j] = 0.5 * (previous[nv, j] + value)
-        previous[nv, j] = value
-    for a in range(dim):
-        value = Yts[a]
-        middle[nv + 1, a] = 0.5 * (previous[nv + 1, a] + value)
-        previous[nv + 1, a] = value
     return _least_squares(
         P_inv, P_next, middle[:nv, :dim], middle[nv, :nv], theta, middle[nv + 1, :dim], dt, work,
         theta_out, e_out,
