@@ -377,6 +377,31 @@ def test_predict_is_the_plant_torque_at_the_true_estimate(name: str, armature: s
     assert ctrl.friction == "viscous+coulomb"
 
 
+@pytest.mark.parametrize("name", ["ur5", "rrp_3dof"])
+@pytest.mark.parametrize("armature", ["identify", "known"])
+def test_predict_acceleration_inverts_predict(name: str, armature: str) -> None:
+    """predict_acceleration(q, v, predict(q, v, a)) == a; None for an estimate with M not SPD."""
+    rng = np.random.default_rng(8)
+    plain = fp.load_robot(name)
+    robot = plain.with_armature(rng.uniform(0.01, 0.1, plain.nv))
+    kwargs = {"friction": "viscous+coulomb", "armature": armature}
+    probe = CompositeAdaptiveController(robot, 5.0, 10.0, 1.0, 50.0, dt=1e-3, **kwargs)
+    viscous, coulomb = rng.uniform(0.1, 1.0, (2, robot.nv))
+    theta = probe.parametrization.from_standard(
+        probe.regressor.standard_parameters(viscous=viscous, coulomb=coulomb)
+    )
+    ctrl = CompositeAdaptiveController(robot, 5.0, 10.0, 1.0, 50.0, dt=1e-3, theta0=theta, **kwargs)
+    for _ in range(3):
+        q = robot.random_configuration(rng)
+        v, a = rng.standard_normal((2, robot.nv))
+        tau = ctrl.predict(q, v, a)
+        np.testing.assert_allclose(ctrl.predict_acceleration(q, v, tau), a, rtol=1e-8, atol=1e-8)
+    upside_down = CompositeAdaptiveController(
+        plain, 5.0, 10.0, 1.0, 50.0, dt=1e-3, theta0=-theta, **kwargs
+    )
+    assert upside_down.predict_acceleration(q, v, tau) is None
+
+
 @pytest.mark.parametrize(
     ("change", "name"),
     [

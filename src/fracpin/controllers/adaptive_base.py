@@ -167,6 +167,35 @@ class AdaptiveControllerBase:
             tau += self.armature * np.asarray(a, dtype=float)
         return np.asarray(tau, dtype=float)
 
+    def predict_acceleration(self, q: ArrayLike, v: ArrayLike, tau: ArrayLike) -> FloatArray | None:
+        r"""Return the acceleration the current estimate predicts under ``tau`` [rad/s^2].
+
+        :math:`\hat M^{-1}(\tau - \hat h)` with :math:`\hat M e_j = Y(q, 0, e_j)\hat\theta
+        - Y(q, 0, 0)\hat\theta` and :math:`\hat h = Y(q, v, 0)\hat\theta` (friction and
+        armature included when identified; plus the known armature): the forward
+        dynamics of the estimate, :meth:`predict`'s inverse. ``nv + 2`` regressor calls.
+
+        Returns:
+            The acceleration ``(nv,)``, or None when :math:`\hat M` is not positive
+            definite (an estimate far from any arm).
+        """
+        zero = np.zeros(self.nv)
+        theta = self._theta
+        gravity = self.project(self.regressor.torque(q, zero, zero)) @ theta
+        columns = np.eye(self.nv)
+        M = np.empty((self.nv, self.nv))
+        for j in range(self.nv):
+            M[:, j] = self.project(self.regressor.torque(q, zero, columns[j])) @ theta - gravity
+        if self.armature is not None:
+            M[np.diag_indices(self.nv)] += self.armature
+        bias = self.project(self.regressor.torque(q, v, zero)) @ theta
+        try:
+            factor = np.linalg.cholesky(0.5 * (M + M.T))
+        except np.linalg.LinAlgError:
+            return None
+        rhs = np.asarray(tau, dtype=float) - bias
+        return np.asarray(np.linalg.solve(factor.T, np.linalg.solve(factor, rhs)), dtype=float)
+
     def sl_regressor(self, ref: TrackingState) -> FloatArray:
         r"""Slotine–Li regressor :math:`Y(q, \dot q, \dot q_r, \ddot q_r)`, shape (nv, dim)."""
         Y = self.regressor.slotine_li_trusted(ref.q, ref.v, ref.v_r, ref.a_r, ref.halves)

@@ -138,8 +138,9 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
         predict_state: With a delay, the tracking law and the adaptation's
             tracking term use the state predicted now from the late one and the
             torques held since (:class:`~fracpin.controllers.state_prediction.StatePredictor`,
-            the model's dynamics). Off by default: it needs a model whose
-            dynamics are close (see that module for what a 50 % error does).
+            with the estimate's dynamics, :meth:`predict_acceleration`). Off by
+            default: it can destabilise a light-wristed arm early on (see that
+            module for what it does on UR5 and Panda).
 
     Example:
         >>> ctrl = CompositeAdaptiveController(
@@ -241,7 +242,11 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
         )
         self.history = TorqueHistory(self.nv, delay)
         self.delay = self.history.delay
-        self.predictor = StatePredictor(robot, self.dt) if self.delay and predict_state else None
+        self.predictor = (
+            StatePredictor(robot, self.dt, self.predict_acceleration)
+            if self.delay and predict_state
+            else None
+        )
         self._no_torque = np.zeros(self.nv)
 
     def __repr__(self) -> str:
