@@ -347,11 +347,15 @@ def test_exact_friction_and_armature_model_stays_put() -> None:
     assert np.abs(run.diagnostics["e_i"]).max() < 1e-3  # |y| ~ 170 N m
 
 
-@pytest.mark.parametrize("name", ["ur5", "kinova", "rrp_3dof"])
-@pytest.mark.parametrize("armature", ["identify", "known"])
-def test_predict_is_the_plant_torque_at_the_true_estimate(name: str, armature: str) -> None:
-    """predict(q, v, a) == M a + C v + g + I_a a + F(v) at the true estimate, state unchanged."""
-    rng = np.random.default_rng(7)
+def _at_the_true_estimate(
+    name: str, armature: str, rng: np.random.Generator
+) -> tuple[fp.Robot, fp.Robot, CompositeAdaptiveController, tuple[np.ndarray, np.ndarray]]:
+    """The robot, with seeded rotor inertias, and a controller at its true estimate.
+
+    Friction columns (viscous + Coulomb, seeded coefficients) and ``armature``
+    identified or known. Returns the plain robot, the robot with armature, the
+    controller and the (viscous, Coulomb) coefficients.
+    """
     plain = fp.load_robot(name)
     robot = plain.with_armature(rng.uniform(0.01, 0.1, plain.nv))
     kwargs = {"friction": "viscous+coulomb", "armature": armature}
@@ -361,6 +365,16 @@ def test_predict_is_the_plant_torque_at_the_true_estimate(name: str, armature: s
         probe.regressor.standard_parameters(viscous=viscous, coulomb=coulomb)
     )
     ctrl = CompositeAdaptiveController(robot, 5.0, 10.0, 1.0, 50.0, dt=1e-3, theta0=theta, **kwargs)
+    return plain, robot, ctrl, (viscous, coulomb)
+
+
+@pytest.mark.parametrize("name", ["ur5", "kinova", "rrp_3dof"])
+@pytest.mark.parametrize("armature", ["identify", "known"])
+def test_predict_is_the_plant_torque_at_the_true_estimate(name: str, armature: str) -> None:
+    """predict(q, v, a) == M a + C v + g + I_a a + F(v) at the true estimate, state unchanged."""
+    rng = np.random.default_rng(7)
+    _, robot, ctrl, (viscous, coulomb) = _at_the_true_estimate(name, armature, rng)
+    theta = ctrl.theta
     assert (ctrl.armature is None) == (armature == "identify")
     for _ in range(5):
         q = robot.random_configuration(rng)
@@ -382,15 +396,9 @@ def test_predict_is_the_plant_torque_at_the_true_estimate(name: str, armature: s
 def test_predict_acceleration_inverts_predict(name: str, armature: str) -> None:
     """predict_acceleration(q, v, predict(q, v, a)) == a; None for an estimate with M not SPD."""
     rng = np.random.default_rng(8)
-    plain = fp.load_robot(name)
-    robot = plain.with_armature(rng.uniform(0.01, 0.1, plain.nv))
+    plain, robot, ctrl, _ = _at_the_true_estimate(name, armature, rng)
+    theta = ctrl.theta
     kwargs = {"friction": "viscous+coulomb", "armature": armature}
-    probe = CompositeAdaptiveController(robot, 5.0, 10.0, 1.0, 50.0, dt=1e-3, **kwargs)
-    viscous, coulomb = rng.uniform(0.1, 1.0, (2, robot.nv))
-    theta = probe.parametrization.from_standard(
-        probe.regressor.standard_parameters(viscous=viscous, coulomb=coulomb)
-    )
-    ctrl = CompositeAdaptiveController(robot, 5.0, 10.0, 1.0, 50.0, dt=1e-3, theta0=theta, **kwargs)
     for _ in range(3):
         q = robot.random_configuration(rng)
         v, a = rng.standard_normal((2, robot.nv))
