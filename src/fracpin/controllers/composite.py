@@ -72,6 +72,7 @@ from ..types import FloatArray
 from ..validation import (
     as_gain,
     as_orders,
+    as_vector,
     check_choice,
     check_order,
     finite_scalar,
@@ -307,7 +308,7 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
             t = finite_scalar(t, "t")
         held = self.history.held_since() if self.predictor is not None else None
         if held:  # late state: the tracking law takes it now, the filters as measured
-            q_m, v_m = self.surface.check(q, v, q_d, v_d, a_d)[:2]
+            q_m, v_m = as_vector(q, self.surface.nq, "q"), as_vector(v, self.nv, "v")
             q_now, v_now = self.predictor.predict(q_m, v_m, held)  # type: ignore[union-attr]
             ref = self.surface(q_now, v_now, q_d, v_d, a_d)
         else:

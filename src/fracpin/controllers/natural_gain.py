@@ -79,6 +79,11 @@ __all__ = ["NaturalGain"]
 _MAX_ITERATIONS = 40
 
 
+def _log_dets(chol: np.ndarray) -> FloatArray:
+    """``log det J`` of each body from its Cholesky factor ``(nbodies, 4, 4)``."""
+    return np.asarray(2.0 * np.log(np.einsum("nii->ni", chol)).sum(axis=1), dtype=float)
+
+
 class NaturalGain(LogDetPotential):
     r"""The natural law's proximal step (the interface of ``AdaptationGain``) on :math:`\psi`.
 
@@ -145,7 +150,7 @@ class NaturalGain(LogDetPotential):
         inner0 = np.eye(W.shape[0]) / dt if self.R is None else inverse(self.R) / dt
         J0 = self.pseudo_inertias(start)
         A0 = inverse(J0)
-        logdet0 = 2.0 * np.log(np.einsum("nii->ni", np.linalg.cholesky(J0))).sum(axis=1)
+        logdet0 = _log_dets(np.linalg.cholesky(J0))
         e0 = W @ start - y
         linear = dt * (Yts + RW.T @ e0)
 
@@ -156,7 +161,7 @@ class NaturalGain(LogDetPotential):
                 chol = np.linalg.cholesky(J)
             except np.linalg.LinAlgError:
                 return float("inf")
-            logdet = 2.0 * np.log(np.einsum("nii->ni", chol)).sum(axis=1)
+            logdet = _log_dets(chol)
             d = x - start
             Wd = W @ d
             data = linear @ d + 0.5 * dt * (Wd @ (RW @ d))
