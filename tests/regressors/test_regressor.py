@@ -275,6 +275,7 @@ def test_slotine_li_with_terms_adds_armature_and_friction_at_vr(name):
 def test_torque_momentum_beta_with_terms(name):
     """Torque = rnea + F(v), momentum = (M + I_a) v, beta = C^T v - g - F(v); one call agrees."""
     robot, reg, pi, c = robot_with_terms(name)
+    pinocchio_path = fp.Regressor(robot, friction=ALL_TERMS, armature="identify", compiled=False)
     worst = 0.0
     for q, v, _, a in random_states(robot, 22, 20):
         M, C, g = robot.mass_matrix(q), robot.coriolis_matrix(q, v), robot.gravity(q)
@@ -285,7 +286,13 @@ def test_torque_momentum_beta_with_terms(name):
         momentum, beta = reg.momentum_beta(q, v)
         np.testing.assert_array_equal(momentum, reg.momentum(q, v))
         np.testing.assert_array_equal(beta, reg.beta(q, v))
-        np.testing.assert_array_equal(reg.torque(q, v, a), reg.slotine_li(q, v, v, a))
+        # Slotine-Li at v_r = v is the torque regressor: bit for bit by Pinocchio's
+        # polarisation; the compiled pass to rounding (the per-joint columns exactly)
+        torque = reg.torque(q, v, a)
+        np.testing.assert_array_equal(torque, pinocchio_path.slotine_li(q, v, v, a))
+        sl = reg.slotine_li(q, v, v, a)
+        np.testing.assert_array_equal(sl[:, reg.nrigid :], torque[:, reg.nrigid :])
+        assert rel_err(sl, torque) < 1e-14
         assert not reg.gravity(q)[:, reg.nrigid :].any()
     assert worst < 1e-9
 

@@ -197,7 +197,12 @@ class AdaptiveControllerBase:
         return np.asarray(np.linalg.solve(factor.T, np.linalg.solve(factor, rhs)), dtype=float)
 
     def sl_regressor(self, ref: TrackingState) -> FloatArray:
-        r"""Slotine–Li regressor :math:`Y(q, \dot q, \dot q_r, \ddot q_r)`, shape (nv, dim)."""
+        r"""Slotine–Li regressor :math:`Y(q, \dot q, \dot q_r, \ddot q_r)`, shape (nv, dim).
+
+        Valid until the next call: the standard regressor is the
+        :class:`~fracpin.regressors.regressor.Regressor`'s own buffer (the
+        gather and the projection copy it; a custom ``project`` may not).
+        """
         Y = self.regressor.slotine_li_trusted(ref.q, ref.v, ref.v_r, ref.a_r, ref.halves)
         if self._gather is not None:
             return Y.take(self._gather).T  # = Y[:, columns] (Fortran order), faster

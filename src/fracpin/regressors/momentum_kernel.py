@@ -34,6 +34,11 @@ translation about a fixed axis; for any other joint :func:`describe` returns
 ``None`` and :class:`~fracpin.regressors.regressor.Regressor` keeps its
 per-body Pinocchio path. Both agree to ~1e-15 relative (tests).
 
+The description, the kinematics pass (``_kinematics``) and the pairing
+(``_pair``, ``_to_body``) are shared with the Slotine–Li regressor's pass
+(:mod:`~fracpin.regressors.slotine_li_kernel`), whose work array extends this
+one's columns.
+
 The kernel is compiled once and cached (``numba`` ``cache=True``): the first
 import after an install pays the compilation, later ones load it.
 """

@@ -9,9 +9,12 @@ order), every term of the rigid-body dynamics is linear in :math:`\pi`:
   Pinocchio's :math:`C` is Christoffel-consistent, so
   :math:`\Gamma(u, w) = C(q,u)w` is symmetric bilinear and
   :math:`\Gamma(\tfrac{v+v_r}2, \tfrac{v+v_r}2) - \Gamma(\tfrac{v-v_r}2,
-  \tfrac{v-v_r}2) = \Gamma(v, v_r)`: two calls,
+  \tfrac{v-v_r}2) = \Gamma(v, v_r)`, so that
   :math:`Y(q, \tfrac{v+v_r}2, a_r) - Y_0(q, \tfrac{v-v_r}2, 0)` (``Y_0``:
-  without gravity), exact;
+  without gravity) is exact: one compiled pass computes both terms
+  (:mod:`~fracpin.regressors.slotine_li_kernel`, ~1e-15 relative from
+  Pinocchio's two ``computeJointTorqueRegressor`` calls, kept for joints the
+  pass does not know or ``compiled=False``);
 - ``momentum(q, v)``: :math:`Y\pi = M(q)v = Y_0(q, 0, v)`;
 - ``beta(q, v)``: :math:`Y\pi = C(q,v)^T v - g(q)`, so that
   :math:`\tau = \dot p - \beta` with :math:`p = Mv`.
@@ -63,6 +66,7 @@ from ..types import FloatArray
 from ..validation import as_array, as_vector, check_finite
 from .joint_terms import COULOMB_SMOOTHING, JointTerms
 from .momentum_kernel import describe, momentum_beta_kernel, work_array
+from .slotine_li_kernel import slotine_li_kernel, slotine_li_work
 
 _F64 = np.dtype(np.float64)
 
@@ -87,8 +91,8 @@ class Regressor:
             or ``"identify"`` (one armature column per joint).
         coulomb_smoothing: :math:`\varepsilon` of the Coulomb sign
             :math:`\tanh(v/\varepsilon)` [rad/s] (0: exact sign).
-        compiled: Use the compiled momentum/beta pass when every joint allows it
-            (``False``: Pinocchio's per-body calls, the reference).
+        compiled: Use the compiled momentum/beta and Slotine–Li passes when every
+            joint allows it (``False``: Pinocchio's calls, the reference).
 
     Attributes:
         robot: The robot.
@@ -127,10 +131,12 @@ class Regressor:
         self._dV_dq = np.zeros((nbodies, 6, robot.nv))
         self._dV_dq_T = self._dV_dq.transpose(0, 2, 1)
         self._local = np.zeros((nbodies, 6, 10))
-        # the compiled momentum/beta pass (None: a joint it does not know)
+        # the compiled momentum/beta and Slotine-Li passes (None: a joint they do not know)
         self._static = describe(self._model) if compiled else None
         self._work = work_array(nbodies)
         self._pair = np.zeros((2, robot.nv, self.nparams))
+        self._slotine_li = np.zeros((robot.nv, self.nrigid))
+        self._slotine_li_work = slotine_li_work(nbodies)
 
     # ------------------------------------------------------------ checking
     def _inputs(
@@ -214,10 +220,15 @@ class Regressor:
             v: Joint velocity ``(nv,)``.
             vr: Reference velocity ``(nv,)`` (``v_d - Lambda e`` in Slotine–Li).
             ar: Reference acceleration ``(nv,)``.
+
+        Returns:
+            A new array ``(nv, nparams)``.
         """
         names = ("q", "v", "vr", "ar")
         inputs, checked = self._inputs(q, v, vr, ar, names=names)
         Y = self.slotine_li_trusted(*inputs)
+        if Y is self._slotine_li:
+            Y = Y.copy()
         return self._finite(Y, inputs, checked, names)
 
     def slotine_li_trusted(
@@ -230,12 +241,21 @@ class Regressor:
     ) -> FloatArray:
         """:meth:`slotine_li` without input checks: finite float64 vectors of the right sizes.
 
+        With the compiled pass and no per-joint columns, this regressor's own
+        buffer, overwritten by the next call (copy it to keep it); otherwise a
+        new array.
+
         ``halves``: ``0.5 * (v + vr)`` and ``0.5 * (v - vr)`` as rows ``(2, nv)``, if
-        the caller has them already (the compiled sliding surface).
+        the caller has them already (the compiled sliding surface); the
+        compiled pass computes them itself (the same arithmetic).
         """
-        plus, minus = (0.5 * (v + vr), 0.5 * (v - vr)) if halves is None else halves
-        Y = pin.computeJointTorqueRegressor(self._model, self._data, q, plus, ar)
-        Y -= pin.computeJointTorqueRegressor(self._model0, self._data0, q, minus, self._zero)
+        if self._static is not None:
+            Y = self._slotine_li
+            slotine_li_kernel(self._static, q, v, vr, ar, Y, self._slotine_li_work)
+        else:
+            plus, minus = (0.5 * (v + vr), 0.5 * (v - vr)) if halves is None else halves
+            Y = pin.computeJointTorqueRegressor(self._model, self._data, q, plus, ar)
+            Y -= pin.computeJointTorqueRegressor(self._model0, self._data0, q, minus, self._zero)
         if self._extended:
             return self._join(Y, self.terms.slotine_li(vr, ar))
         return Y
