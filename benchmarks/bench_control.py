@@ -8,12 +8,17 @@ controller (least-squares gain) and two floors:
   needs (see :func:`pinocchio_floor`: the two torque regressors of the
   Slotine–Li regressor, and the per-body calls, momentum and gravity
   regressors behind ``momentum`` and ``beta``), the reference of issue 16;
-- ``SL floor``: the two torque-regressor calls that the update still makes
-  (the momentum and ``beta`` regressors now come from a compiled pass).
+- ``SL pin``: the two torque-regressor calls of Pinocchio's Slotine–Li
+  regressor (its polarisation), part of the pin floor.
 
-Then the ratio update / pin floor, a profile of one update of Panda with the
-bank of 3 (each stage timed alone on a copy of the controller in the same
-state), and the wall time per simulated second of the paper's case
+The update itself makes none of these calls: the Slotine–Li, momentum and
+``beta`` regressors all come from compiled passes over the bodies
+(:mod:`fracpin.regressors.slotine_li_kernel`,
+:mod:`fracpin.regressors.momentum_kernel`), so the floor is the cost of the
+Pinocchio route, not a bound. Then the ratio update / pin floor, a profile of
+one update of Panda with the bank of 3 (each stage timed alone on a copy of
+the controller in the same state), and the wall time per simulated second of
+the paper's case
 (dt = 2e-4 s, the bank of 3, plant included). All numbers are the best of
 several repeats of the process CPU time (``time.process_time``, so time spent
 descheduled on a loaded machine is not counted), in one run, so ratios are
@@ -83,7 +88,7 @@ def pinocchio_floor(robot: fp.Robot, q: np.ndarray, v: np.ndarray) -> Callable[[
 
 
 def slotine_li_floor(robot: fp.Robot, q: np.ndarray, v: np.ndarray) -> Callable[[], None]:
-    """The two torque-regressor calls of the Slotine–Li regressor (what an update still calls)."""
+    """The two torque-regressor calls of Pinocchio's Slotine–Li regressor (the compiled pass's)."""
     model, data = robot.model, robot.model.createData()
     z = np.zeros(robot.nv)
 
@@ -159,7 +164,7 @@ def profile(robot: fp.Robot, alphas: list[float], calls: int) -> list[tuple[str,
     theta = work.theta
     stages = [
         ("sliding surface, reference", lambda: work.surface(q, v, q, zero, zero)),
-        ("Slotine-Li regressor (2 Pinocchio calls)", lambda: work.sl_regressor(ref)),
+        ("Slotine-Li regressor (compiled) + gather", lambda: work.sl_regressor(ref)),
         (
             "momentum + beta regressors (compiled)",
             lambda: work.regressor.momentum_beta_trusted(ref.q, ref.v),
@@ -207,7 +212,7 @@ def main() -> None:
     calls = 300 if args.quick else 2000
     header = (
         f"{'robot':<13} {'dim':>4} {'orders':<9} {'update us':>10} {'pin floor us':>13}"
-        f" {'SL floor us':>12} {'update/floor':>13}"
+        f" {'SL pin us':>12} {'update/floor':>13}"
     )
     print(header)
     print("-" * len(header))
@@ -232,10 +237,11 @@ def main() -> None:
     for stage, us in stages:
         print(f"  {stage:<42} {us:>7.1f}")
     total = stages[-1][1]
-    pinocchio = stages[1][1]
+    regressors = stages[1][1] + stages[2][1]
     print(
-        f"  what limits it: the 2 Pinocchio torque-regressor calls are {pinocchio / total:.0%}"
-        " of the update; the rest is Python glue around compiled kernels"
+        f"  what limits it: no Pinocchio call is left; the compiled regressors are"
+        f" {regressors / total:.0%} of the update, the rest is Python glue around compiled"
+        " kernels and the gain's factorisation"
     )
     wall, cpu = paper_wall_time(0.2 if args.quick else 1.0)
     print(

@@ -3,8 +3,11 @@
 Prints, for each robot, microseconds per call of ``pin.rnea``,
 ``pin.computeJointTorqueRegressor`` and each :class:`fracpin.Regressor`
 method, and each one's ratio to one ``computeJointTorqueRegressor`` call
-(targets: ``slotine_li`` <= 4, ``momentum`` and ``beta`` <= 2). All numbers
-come from the same run, interleaved, best of several repeats.
+(targets: ``slotine_li`` <= 4, ``momentum`` and ``beta`` <= 2). ``torque`` is
+Pinocchio's call; ``slotine_li``, ``momentum`` and ``beta`` are compiled
+passes (``slotine_li`` returns a copy, ``slotine_li_trusted``, the controllers'
+call, the regressor's own buffer). All numbers come from the same run,
+interleaved, best of several repeats.
 
 Run: ``.venv/bin/python benchmarks/bench_regressors.py [--number N]``
 """
@@ -48,6 +51,7 @@ def bench_robot(name: str, number: int, repeat: int) -> dict[str, float]:
         ),
         "torque": lambda: reg.torque(q, v, ar),
         "slotine_li": lambda: reg.slotine_li(q, v, vr, ar),
+        "slotine_li_trusted": lambda: reg.slotine_li_trusted(q, v, vr, ar),
         "momentum": lambda: reg.momentum(q, v),
         "beta": lambda: reg.beta(q, v),
         "momentum_beta": lambda: reg.momentum_beta(q, v),
