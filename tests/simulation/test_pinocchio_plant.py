@@ -6,11 +6,13 @@ import json
 import math
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 import fracpin as fp
 from _sim_helpers import Torque, hold, rotor_urdf
 from fracpin.simulation.pinocchio_plant import PinocchioPlant
+from fracpin.simulation.plant import make_rk4_step
 
 INERTIA = 0.05
 
@@ -128,3 +130,135 @@ def test_period_not_a_multiple_of_the_timestep_is_refused():
         plant.step([0.0], 1e-3)
     with pytest.raises(fp.ParameterError, match="Robot"):
         PinocchioPlant("ur5")  # type: ignore[arg-type]
+
+
+def _paper_case() -> tuple[fp.Robot, fp.CompositeAdaptiveController, fp.trajectories.Cosine]:
+    robot = fp.load_robot("planar_2link")
+    paper = fp.paper
+    ctrl = fp.CompositeAdaptiveController(
+        robot, paper.LAMBDA, paper.KD, paper.GAMMA, paper.LAM_F, alphas=[1.0, 0.7, 0.5],
+        dt=2e-4, parametrization=paper.paper_parametrization(robot), theta0=paper.THETA0,
+    )  # fmt: skip
+    return (
+        robot,
+        ctrl,
+        fp.trajectories.Cosine(paper.TRAJECTORY_AMPLITUDE, paper.TRAJECTORY_FREQUENCY),
+    )
+
+
+def _relative(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.max(np.abs(a - b)) / max(1.0, float(np.max(np.abs(b)))))
+
+
+def _assert_runs_agree(a: fp.SimulationResult, b: fp.SimulationResult, tolerance: float) -> None:
+    for key in ("q", "v", "tau", "theta"):
+        assert _relative(getattr(a, key), getattr(b, key)) < tolerance, key
+
+
+def test_compiled_engine_follows_pinocchio_in_the_paper_closed_loop():
+    """The paper's case (composite controller, dt = 2e-4 s, 2000 steps): engines agree to 1e-10."""
+    robot, ctrl, traj = _paper_case()
+    runs = [
+        fp.simulate(
+            robot, ctrl, traj, 0.4, 2e-4, plant=PinocchioPlant(robot, engine=e), progress=False
+        )
+        for e in ("pinocchio", "compiled")
+    ]
+    assert runs[1].tau.shape == (2001, 2)
+    _assert_runs_agree(runs[0], runs[1], 1e-10)
+    assert runs[1].metadata["plant_settings"]["engine"] == "compiled"
+
+
+def test_compiled_engine_follows_pinocchio_on_ur5_with_friction_armature_and_limits():
+    """UR5, composite controller, friction + armature + saturation, 4 substeps: 1e-10."""
+    robot = fp.load_robot("ur5")
+    ctrl = fp.CompositeAdaptiveController(robot, 10.0, 10.0, 0.5, 100.0, alphas=[0.7], dt=1e-3)
+    q0 = robot.neutral() + 0.2
+    traj = fp.trajectories.Cosine(0.3, 0.5, offset=q0)
+    settings = {"viscous": 0.4, "coulomb": 0.6, "armature": 0.05, "torque_limits": 40.0}
+    runs = [
+        fp.simulate(robot, ctrl, traj, 2.0, 1e-3, progress=False,
+                    plant=PinocchioPlant(robot, timestep=2.5e-4, engine=engine, **settings))
+        for engine in ("pinocchio", "compiled")
+    ]  # fmt: skip
+    assert np.max(np.abs(runs[0].tau)) == 40.0  # the saturation was reached
+    _assert_runs_agree(runs[0], runs[1], 1e-10)
+
+
+def test_compiled_engine_takes_torques_as_the_pinocchio_engine_does():
+    """Lists, int arrays, strided views, a reused buffer: same states, same applied torque."""
+    robot = fp.load_robot("ur5")
+    plants = [PinocchioPlant(robot, coulomb=0.3, engine=e) for e in ("pinocchio", "compiled")]
+    limited = [
+        PinocchioPlant(robot, torque_limits=1.5, engine=e) for e in ("pinocchio", "compiled")
+    ]
+    buffer = np.zeros(robot.nv)
+    wide = np.arange(2.0 * robot.nv)
+    torques = [[1, 2, 3, 4, 5, 6], np.arange(6), wide[::2], buffer]
+    for plant in plants + limited:
+        plant.reset(robot.neutral(), np.zeros(robot.nv))
+    for k, tau in enumerate(torques):
+        buffer[:] = k - 2.5  # the caller refills its buffer between steps
+        steps = [plant.step(tau, 1e-3) for plant in plants]
+        np.testing.assert_array_equal(steps[0], steps[1])
+        assert _relative(plants[1].v, plants[0].v) < 1e-13
+        applied = [plant.step(tau, 1e-3) for plant in limited]
+        np.testing.assert_array_equal(applied[0], applied[1])
+        assert applied[1] is not limited[1].step(tau, 1e-3)  # a fresh array each step
+    assert plants[1].step(buffer, 1e-3) is buffer  # no limits: the torque itself, as before
+    for bad, error in ((np.array([np.nan, 0, 0, 0, 0, 0]), fp.NonFiniteError),
+                       (np.ones(5), fp.DimensionError)):  # fmt: skip
+        state = plants[1].v
+        for plant in plants:
+            with pytest.raises(error):
+                plant.step(bad, 1e-3)
+        np.testing.assert_array_equal(plants[1].v, state)
+
+
+@pytest.mark.parametrize("engine", ["pinocchio", "compiled"])
+def test_non_finite_plant_state_stops_the_run(engine):
+    """An acceleration that overflows (inf, then NaN): SimulationDiverged from the state check."""
+    robot = fp.Robot.from_urdf(rotor_urdf(1e-300))
+    plant = PinocchioPlant(robot, engine=engine)
+    with pytest.raises(fp.SimulationDiverged) as info:
+        fp.simulate(robot, Torque([1e10]), hold([0.0], 1), 0.1, 1e-3, plant=plant, progress=False)
+    assert info.value.result.tau.shape[0] == 1  # the first step's state is the bad one
+    assert not np.isfinite(plant.v[0])
+
+
+def test_engine_is_checked_and_described():
+    """engine= is one of the two (ParameterError naming it); describe() reports it."""
+    with pytest.raises(fp.ParameterError) as info:
+        PinocchioPlant(_rotor(), engine="mujoco")  # type: ignore[arg-type]
+    assert info.value.name == "engine"
+    assert PinocchioPlant(_rotor()).describe()["engine"] == "pinocchio"
+    described = PinocchioPlant(_rotor(), engine="compiled").describe()
+    assert described["engine"] == "compiled"
+    json.dumps(described)
+
+
+@pytest.mark.parametrize("smoothing", [0.01, 0.0])
+def test_pinocchio_engine_friction_is_friction_torque_bit_for_bit(smoothing):
+    """The default engine's inlined friction is friction_torque's arithmetic exactly."""
+    robot = fp.load_robot("ur5")
+    plant = PinocchioPlant(
+        robot, viscous=0.4, coulomb=[0.1, 0.2, 0.3, 0.4, 0.5, 0.6], armature=0.02,
+        coulomb_smoothing=smoothing,
+    )  # fmt: skip
+    model = robot.model.copy()
+    model.armature = plant.armature
+    data = model.createData()
+
+    def forward(q, v, tau):
+        return pin.aba(model, data, q, v, tau - plant.friction_torque(v))
+
+    step = make_rk4_step(forward, None, robot.nv, 1e-3)
+    rng = np.random.default_rng(6)
+    q, v = robot.neutral() + 0.1, 0.01 * rng.standard_normal(robot.nv)
+    plant.reset(q, v)
+    for _ in range(20):
+        tau = rng.standard_normal(robot.nv)
+        q, v = step(q, v, tau)
+        plant.step(tau, 1e-3)
+        np.testing.assert_array_equal(plant.q, q)
+        np.testing.assert_array_equal(plant.v, v)

@@ -29,17 +29,23 @@ Example:
 
 from __future__ import annotations
 
-from typing import Any
+import functools
+from typing import Any, Literal
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
+from ..errors import ParameterError
 from ..regressors.joint_terms import COULOMB_SMOOTHING, friction_torque
 from ..robots.robot import Robot, require_robot
 from ..types import FloatArray
-from ..validation import positive_scalar
-from .plant import RK4Plant, joint_values, torque_limit_vector
+from ..validation import as_vector, positive_scalar
+from .dynamics_kernel import plant_table, rk4_steps, work_arrays
+from .plant import RK4Plant, joint_values, substep_count, torque_limit_vector
+
+Engine = Literal["pinocchio", "compiled"]
+ENGINES = ("pinocchio", "compiled")
 
 
 class PinocchioPlant(RK4Plant):
@@ -57,9 +63,16 @@ class PinocchioPlant(RK4Plant):
         torque_limits: ``True`` saturates at the URDF effort limits
             (``robot.effort_limits``); or the limits [N·m], a scalar or one a joint.
         timestep: RK4 step [s]; ``None`` takes one step a control period.
+        engine: ``"pinocchio"`` (``pinocchio.aba`` called from Python, four
+            calls a step) or ``"compiled"`` (:mod:`~fracpin.simulation.dynamics_kernel`:
+            the same physics and RK4 arithmetic, every substep of a
+            :meth:`step` in one compiled call; agrees with ``"pinocchio"`` to
+            ~1e-14 relative; revolute, continuous and prismatic joints only).
 
     Raises:
-        ParameterError: Not a Robot; negative friction or armature; bad limits or timestep.
+        ParameterError: Not a Robot; negative friction or armature; bad limits,
+            timestep or engine; with ``engine="compiled"``, a joint it does not
+            support (named).
         DimensionError: A vector of another size than ``robot.nv``.
     """
 
@@ -73,8 +86,15 @@ class PinocchioPlant(RK4Plant):
         armature: ArrayLike | None = None,
         torque_limits: bool | ArrayLike = False,
         timestep: float | None = None,
+        engine: Engine = "pinocchio",
     ) -> None:
         require_robot(robot, "PinocchioPlant")
+        if engine not in ENGINES:
+            raise ParameterError(
+                f"engine must be one of {ENGINES}, got {engine!r}",
+                name="engine", value=engine, expected=ENGINES,
+            )  # fmt: skip
+        self.engine: Engine = engine
         nv = int(robot.nv)
         self.viscous = joint_values(viscous, nv, "viscous")
         self.coulomb = joint_values(coulomb, nv, "coulomb")
@@ -86,21 +106,63 @@ class PinocchioPlant(RK4Plant):
         model.armature = self.armature.copy()
         data = model.createData()
         frictionless = not (np.any(self.viscous) or np.any(self.coulomb))
+        viscous, coulomb = self.viscous, self.coulomb
+        smoothing = self.coulomb_smoothing
+        inverse = 1.0 / smoothing if smoothing else 0.0
+        offset = np.asarray(0.0)
+
+        def friction(v: FloatArray) -> FloatArray:  # friction_torque's arithmetic, fewer calls
+            sign = np.tanh(v * inverse) if smoothing else np.sign(v)
+            return viscous * v + coulomb * sign + offset
 
         def forward(q: FloatArray, v: FloatArray, tau: FloatArray) -> FloatArray:
-            if frictionless:
-                return pin.aba(model, data, q, v, tau)
-            return pin.aba(model, data, q, v, tau - self.friction_torque(v))
+            return pin.aba(model, data, q, v, tau - friction(v))
 
         def integrate(q: FloatArray, dq: FloatArray) -> FloatArray:
             return pin.integrate(model, q, dq)
 
         super().__init__(
-            robot, timestep=timestep, forward=forward,
-            integrate=None if robot.nq == robot.nv else integrate,
+            robot, timestep=timestep,
+            forward=functools.partial(pin.aba, model, data) if frictionless else forward,
+            integrate=None if robot.nq == robot.nv else integrate, fresh=True,
         )  # fmt: skip
         self.torque_limits = torque_limit_vector(torque_limits, robot.effort_limits)
+        if engine == "compiled":
+            self._table = plant_table(
+                model, self.armature, self.viscous, self.coulomb, self.coulomb_smoothing,
+                self.torque_limits,
+            )  # fmt: skip
+            self._work, self._stages = work_arrays(self._table, robot.nq)
+            self._periods: dict[float, tuple[float, int]] = {}
         self.reset(robot.neutral(), np.zeros(nv))
+
+    def step(self, tau: ArrayLike, duration: float) -> FloatArray:
+        """Hold the torque ``tau`` [N·m] for ``duration`` [s]; return the torque applied.
+
+        Args:
+            tau: Commanded joint torque, shape ``(nv,)`` [N·m].
+            duration: Control period [s] (a whole number of ``timestep``).
+
+        Returns:
+            The torque the joints got: ``tau`` clipped at ``torque_limits`` [N·m].
+        """
+        if self.engine == "pinocchio":
+            return super().step(tau, duration)
+        period = self._periods.get(duration)
+        if period is None:
+            n = substep_count(duration, self.timestep)
+            period = self._periods[duration] = (duration / n, n)
+        table, work, stages, q, v = self._table, self._work, self._stages, self._q, self._v
+        try:  # the kernel takes a contiguous float vector; it refuses a wrong or non-finite one
+            done = rk4_steps(table, work, stages, q, v, tau, *period)  # type: ignore[arg-type]
+        except TypeError:
+            done = False
+        if not done:  # convert, or raise the error that names the bad torque
+            tau = np.ascontiguousarray(as_vector(tau, self.nv, "tau"))
+            rk4_steps(table, work, stages, q, v, tau, *period)
+        if self.torque_limits is None:
+            return tau  # type: ignore[return-value]
+        return stages[1, : self.nv].copy()
 
     def __repr__(self) -> str:
         return (
@@ -124,6 +186,7 @@ class PinocchioPlant(RK4Plant):
             "coulomb": self.coulomb.tolist(),
             "coulomb_smoothing": self.coulomb_smoothing,
             "armature": self.armature.tolist(),
+            "engine": self.engine,
         }
 
 

@@ -1,0 +1,364 @@
+r"""Compiled (numba) plant: forward dynamics and whole RK4 control periods in one call.
+
+The opt-in ``engine="compiled"`` of :class:`~fracpin.simulation.pinocchio_plant.PinocchioPlant`.
+Python→C++ call overhead, not arithmetic, dominated a plant step (four
+``pinocchio.aba`` calls of ~2 µs each for ~0.2 µs of arithmetic on the 2-link
+arm), so :func:`rk4_steps` does every RK4 substep of a control period in one
+call, with the world-frame articulated-body algorithm (as Pinocchio's
+``aba``) of :func:`forward_dynamics`:
+
+.. math::
+
+    U_i = I^A_i S_i,\quad D_i = S_i^T U_i + I_{a,i},\quad
+    u_i = \tau_i - F_{v,i}\dot q_i - F_{c,i}\operatorname{sgn}_\varepsilon(\dot q_i) - S_i^T p^A_i,
+
+    I^A_{\lambda(i)} \mathrel{+}= I^A_i - U_i U_i^T / D_i,\quad
+    p^A_{\lambda(i)} \mathrel{+}= p^A_i + (I^A_i - U_i U_i^T/D_i)\,c_i + U_i u_i / D_i,
+
+    a_i = a_{\lambda(i)} + c_i,\quad \ddot q_i = (u_i - U_i^T a_i)/D_i,\quad
+    a_i \mathrel{+}= S_i\ddot q_i,
+
+all in the world frame at the origin (:math:`I^A_i` starts at body *i*'s
+inertia, :math:`p^A_i = V_i \times^* I_i V_i`, :math:`c_i = \dot S_i \dot q_i`,
+:math:`a_0 = -g`); the kinematics is :mod:`~fracpin.regressors.momentum_kernel`'s.
+The RK4 arithmetic is :func:`~fracpin.simulation.plant.make_rk4_step`'s, on
+the manifold when a joint is continuous ((cos, sin) rotated, with Pinocchio's
+first-order renormalisation). Joints: revolute (bounded or not) and prismatic
+about any fixed axis (:func:`plant_table` names any other).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+import pinocchio as pin
+
+from ..errors import ParameterError
+from ..regressors.momentum_kernel import (
+    _DS,
+    _IQ,
+    _IV,
+    _KIND,
+    _PARENT,
+    _S,
+    _V,
+    _WIDTH,
+    UNBOUNDED,
+    _kinematics,
+    describe,
+)
+from ..types import FloatArray
+
+# columns of the table after momentum_kernel's: mass, com (3), inertia about the com
+# (3 x 3), armature, viscous, coulomb, torque limit; the last row: a0, 1/eps, flags
+_MASS, _COM, _INERTIA, _ARMATURE, _VISCOUS, _COULOMB, _LIMIT = 19, 20, 23, 32, 33, 34, 35
+TABLE_WIDTH = 36
+_INV_EPS, _EXACT_SIGN, _FRICTION, _MANIFOLD = 6, 7, 8, 9
+# work columns after momentum_kernel's 30: articulated inertia, bias force, c, U, D, u, a, R Ic
+_IA, _PA, _C, _U, _D, _UU, _A, _T = 30, 66, 72, 78, 84, 85, 86, 92
+WORK_WIDTH = 101
+_DQ, _TAU, _QS, _VS, _ACC = 0, 1, 2, 3, 7  # stage rows: dq, torque, q_i, v_1..v_4, a_1..a_4
+_SIGNATURE = "void(f8[:, ::1], f8[:, ::1], f8[::1], f8[::1], f8[::1], f8[::1])"
+
+
+def plant_table(
+    model: pin.Model,
+    armature: FloatArray,
+    viscous: FloatArray,
+    coulomb: FloatArray,
+    smoothing: float,
+    torque_limits: FloatArray | None = None,
+) -> FloatArray:
+    r"""The kernel's description of a model and its joints' armature and friction.
+
+    Args:
+        model: A fixed-base Pinocchio model (its inertias are the plant's).
+        armature: Rotor inertia ``(nv,)`` [kg·m²].
+        viscous: Viscous friction ``(nv,)`` [N·m·s/rad].
+        coulomb: Coulomb friction ``(nv,)`` [N·m].
+        smoothing: :math:`\varepsilon` [rad/s] of ``tanh(v/eps)`` (0: the exact sign).
+        torque_limits: Saturation ``(nv,)`` [N·m or N], ``None`` for none.
+
+    Returns:
+        Array ``(nbodies + 1, TABLE_WIDTH)``.
+
+    Raises:
+        ParameterError: A joint that is not a revolute, continuous or prismatic
+            joint about a fixed axis (named).
+    """
+    static = describe(model)
+    if static is None:
+        raise _unsupported(model)
+    nb = model.njoints - 1
+    table = np.zeros((nb + 1, TABLE_WIDTH))
+    table[:, :_WIDTH] = static
+    for i in range(nb):
+        inertia, iv = model.inertias[i + 1], int(static[i, _IV])
+        table[i, _MASS] = inertia.mass
+        table[i, _COM : _COM + 3] = inertia.lever
+        table[i, _INERTIA : _INERTIA + 9] = np.asarray(inertia.inertia).reshape(9)
+        table[i, [_ARMATURE, _VISCOUS, _COULOMB]] = armature[iv], viscous[iv], coulomb[iv]
+        table[i, _LIMIT] = np.inf if torque_limits is None else torque_limits[iv]
+    last = table[nb]
+    last[_INV_EPS] = 1.0 / smoothing if smoothing > 0.0 else 0.0
+    last[_EXACT_SIGN] = float(smoothing == 0.0)
+    last[_FRICTION] = float(bool(np.any(viscous) or np.any(coulomb)))
+    last[_MANIFOLD] = float(bool(np.any(static[:nb, _KIND] == UNBOUNDED)))
+    return table
+
+
+def _unsupported(model: pin.Model) -> ParameterError:
+    """The error naming the first joint the compiled engine cannot simulate."""
+    for i in range(1, model.njoints):
+        joint, name = model.joints[i], model.names[i]
+        if describe(_single(joint)) is None:
+            return ParameterError(
+                f"the compiled plant engine does not support joint {name!r} ({joint.shortname()}):"
+                ' only revolute, continuous and prismatic joints; use engine="pinocchio"',
+                name="engine", value=name, expected="revolute, continuous or prismatic joints",
+            )  # fmt: skip
+    return ParameterError("the compiled plant engine does not support this model", name="engine")
+
+
+def _single(joint: pin.JointModel) -> pin.Model:
+    model = pin.Model()
+    model.addJoint(0, joint, pin.SE3.Identity(), "joint")
+    return model
+
+
+def work_arrays(table: FloatArray, nq: int) -> tuple[FloatArray, FloatArray]:
+    """Scratch memory of the kernels: ``(work, stages)``."""
+    nb = table.shape[0] - 1
+    return np.zeros((nb + 1, WORK_WIDTH)), np.zeros((11, max(nq, nb)))
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def _aba(table, q, v, tau, work, out):  # type: ignore[no-untyped-def]
+    """``out = (M + I_a)^{-1}(tau - friction - C v - g)``, the world-frame ABA."""
+    nb = table.shape[0] - 1
+    last = table[nb]
+    _kinematics(table, q, v, work)
+    for i in range(nb):  # body inertias in the world frame, bias forces V x* I V, c = dS qd
+        s, w = table[i], work[i]
+        m = s[_MASS]
+        c0, c1, c2 = s[_COM], s[_COM + 1], s[_COM + 2]
+        r0 = w[9] + w[0] * c0 + w[1] * c1 + w[2] * c2  # the centre of mass, world frame
+        r1 = w[10] + w[3] * c0 + w[4] * c1 + w[5] * c2
+        r2 = w[11] + w[6] * c0 + w[7] * c1 + w[8] * c2
+        for a in range(3):  # T = R Ic
+            for b in range(3):
+                w[_T + 3 * a + b] = (
+                    w[3 * a] * s[_INERTIA + b]
+                    + w[3 * a + 1] * s[_INERTIA + 3 + b]
+                    + w[3 * a + 2] * s[_INERTIA + 6 + b]
+                )
+        rr = r0 * r0 + r1 * r1 + r2 * r2
+        for k in range(36):
+            w[_IA + k] = 0.0
+        for a in range(3):
+            ra = r0 if a == 0 else (r1 if a == 1 else r2)
+            w[_IA + 7 * a] = m
+            for b in range(3):
+                rb = r0 if b == 0 else (r1 if b == 1 else r2)
+                rotated = w[_T + 3 * a] * w[3 * b] + w[_T + 3 * a + 1] * w[3 * b + 1]
+                rotated += w[_T + 3 * a + 2] * w[3 * b + 2]
+                w[_IA + 6 * (3 + a) + 3 + b] = rotated + m * ((rr if a == b else 0.0) - ra * rb)
+        # -m [r]x above the diagonal, m [r]x below
+        w[_IA + 4], w[_IA + 5], w[_IA + 6 + 5] = m * r2, -m * r1, m * r0
+        w[_IA + 6 + 3], w[_IA + 12 + 3], w[_IA + 12 + 4] = -m * r2, m * r1, -m * r0
+        for a in range(3):
+            for b in range(3):
+                w[_IA + 6 * (3 + a) + b] = w[_IA + 6 * b + 3 + a]
+        for a in range(6):  # h = I V in the bias-force columns for now
+            total = 0.0
+            for b in range(6):
+                total += w[_IA + 6 * a + b] * w[_V + b]
+            w[_U + a] = total
+        l0, l1, l2, o0, o1, o2 = w[_V], w[_V + 1], w[_V + 2], w[_V + 3], w[_V + 4], w[_V + 5]
+        h0, h1, h2, k0, k1, k2 = w[_U], w[_U + 1], w[_U + 2], w[_U + 3], w[_U + 4], w[_U + 5]
+        w[_PA] = o1 * h2 - o2 * h1
+        w[_PA + 1] = o2 * h0 - o0 * h2
+        w[_PA + 2] = o0 * h1 - o1 * h0
+        w[_PA + 3] = o1 * k2 - o2 * k1 + l1 * h2 - l2 * h1
+        w[_PA + 4] = o2 * k0 - o0 * k2 + l2 * h0 - l0 * h2
+        w[_PA + 5] = o0 * k1 - o1 * k0 + l0 * h1 - l1 * h0
+        qd = v[int(s[_IV])]
+        for k in range(6):
+            w[_C + k] = w[_DS + k] * qd
+    for i in range(nb - 1, -1, -1):  # articulated inertias and bias forces, tip to base
+        s, w = table[i], work[i]
+        iv = int(s[_IV])
+        d = s[_ARMATURE]
+        u = tau[iv]
+        for a in range(6):
+            total = 0.0
+            for b in range(6):
+                total += w[_IA + 6 * a + b] * w[_S + b]
+            w[_U + a] = total
+            d += w[_S + a] * total
+        if last[_FRICTION] != 0.0:
+            qd = v[iv]
+            if last[_EXACT_SIGN] != 0.0:
+                sgn = 1.0 if qd > 0.0 else (-1.0 if qd < 0.0 else (0.0 if qd == 0.0 else qd))
+            else:
+                sgn = math.tanh(qd * last[_INV_EPS])
+            u = u - ((s[_VISCOUS] * qd + s[_COULOMB] * sgn) + 0.0)
+        for a in range(6):
+            u -= w[_S + a] * w[_PA + a]
+        w[_D], w[_UU] = d, u
+        parent = int(s[_PARENT])
+        if parent >= 0:
+            wp = work[parent]
+            inv_d = 1.0 / d
+            ratio = u * inv_d
+            for a in range(6):
+                ud = w[_U + a] * inv_d
+                for b in range(6):
+                    w[_IA + 6 * a + b] -= ud * w[_U + b]
+            for a in range(6):
+                total = w[_PA + a] + w[_U + a] * ratio
+                for b in range(6):
+                    total += w[_IA + 6 * a + b] * w[_C + b]
+                wp[_PA + a] += total
+            for k in range(36):
+                wp[_IA + k] += w[_IA + k]
+    for i in range(nb):  # accelerations, base to tip
+        s, w = table[i], work[i]
+        parent = int(s[_PARENT])
+        for k in range(6):
+            w[_A + k] = (last[k] if parent < 0 else work[parent, _A + k]) + w[_C + k]
+        total = 0.0
+        for k in range(6):
+            total += w[_U + k] * w[_A + k]
+        qdd = (w[_UU] - total) / w[_D]
+        for k in range(6):
+            w[_A + k] += w[_S + k] * qdd
+        out[int(s[_IV])] = qdd
+
+
+@numba.njit(_SIGNATURE, cache=True, nogil=True, error_model="numpy")
+def forward_dynamics(
+    table: FloatArray, work: FloatArray, q: FloatArray, v: FloatArray, tau: FloatArray,
+    out: FloatArray,
+) -> None:  # fmt: skip
+    """``out`` = the joint acceleration [rad/s² or m/s²] at ``(q, v)`` under ``tau`` [N·m or N].
+
+    Args:
+        table: :func:`plant_table` of the model.
+        work: ``work_arrays(table, nq)[0]``.
+        q: Configuration ``(nq,)`` (not checked).
+        v: Velocity ``(nv,)`` (not checked).
+        tau: Joint torque ``(nv,)``, before friction.
+        out: Written ``(nv,)``.
+    """
+    _aba(table, q, v, tau, work, out)
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _move(table, q, dq, out):  # type: ignore[no-untyped-def]
+    """``out = q ⊕ dq``: addition, (cos, sin) rotated for continuous joints (as Pinocchio)."""
+    nb = table.shape[0] - 1
+    if table[nb, _MANIFOLD] == 0.0:
+        for k in range(q.size):
+            out[k] = q[k] + dq[k]
+        return
+    for i in range(nb):
+        iq, iv = int(table[i, _IQ]), int(table[i, _IV])
+        if table[i, _KIND] == UNBOUNDED:
+            ca, sa, co, so = q[iq], q[iq + 1], math.cos(dq[iv]), math.sin(dq[iv])
+            x, y = ca * co - sa * so, sa * co + ca * so
+            scale = (3.0 - (x * x + y * y)) / 2.0
+            out[iq], out[iq + 1] = x * scale, y * scale
+        else:
+            out[iq] = q[iq] + dq[iv]
+
+
+@numba.njit(
+    "b1(f8[:, ::1], f8[:, ::1], f8[:, ::1], f8[::1], f8[::1], f8[::1], f8, i8)",
+    cache=True, nogil=True, error_model="numpy",
+)  # fmt: skip
+def rk4_steps(
+    table: FloatArray, work: FloatArray, stages: FloatArray, q: FloatArray, v: FloatArray,
+    tau: FloatArray, h: float, n: int,
+) -> bool:  # fmt: skip
+    """``n`` classical RK4 steps of ``h`` [s] with ``tau`` held; ``q`` and ``v`` updated in place.
+
+    The stage arithmetic of :func:`~fracpin.simulation.plant.make_rk4_step`
+    (its vector-space form, or its manifold form when a joint is continuous).
+    The torque applied (``tau`` clipped at the table's limits, as ``np.clip``)
+    is left in ``stages[1, :nv]``.
+
+    Args:
+        table: :func:`plant_table` of the model.
+        work: ``work_arrays(table, nq)[0]``.
+        stages: ``work_arrays(table, nq)[1]``.
+        q: Configuration ``(nq,)``, overwritten with the state after the steps.
+        v: Velocity ``(nv,)``, overwritten.
+        tau: Commanded joint torque ``(nv,)`` [N·m or N] (before saturation and friction).
+        h: Step [s].
+        n: Number of steps.
+
+    Returns:
+        ``False``, and nothing done, when ``tau`` has not ``nv`` finite entries.
+    """
+    nv = v.size
+    nq = q.size
+    if tau.size != nv:
+        return False
+    applied = stages[_TAU, :nv]
+    for i in range(nv):
+        x = tau[i]
+        if not math.isfinite(x):
+            return False
+        applied[i] = x
+    for i in range(nv):  # np.clip(tau, -limit, limit)
+        limit = table[i, _LIMIT]
+        iv = int(table[i, _IV])
+        x = applied[iv]
+        x = -limit if x < -limit else x
+        applied[iv] = limit if x > limit else x
+    manifold = table[table.shape[0] - 1, _MANIFOLD] != 0.0
+    dq, q_stage = stages[_DQ, :nv], stages[_QS, :nq]
+    v1, a1 = stages[_VS, :nv], stages[_ACC, :nv]
+    half = 0.5 * h
+    sixth = h / 6.0
+    w0, w1 = 1.0 * sixth, 2.0 * sixth
+    for _ in range(n):
+        v1[:] = v
+        _aba(table, q, v1, applied, work, a1)
+        for j in range(1, 4):
+            c = h if j == 3 else half
+            vj, prev_v, prev_a = (
+                stages[_VS + j, :nv],
+                stages[_VS + j - 1, :nv],
+                stages[_ACC + j - 1, :nv],
+            )
+            for k in range(nv):
+                dq[k] = c * prev_v[k]
+                vj[k] = v[k] + c * prev_a[k]
+            _move(table, q, dq, q_stage)
+            _aba(table, q_stage, vj, applied, work, stages[_ACC + j, :nv])
+        v2, v3, v4 = stages[_VS + 1, :nv], stages[_VS + 2, :nv], stages[_VS + 3, :nv]
+        a2, a3, a4 = stages[_ACC + 1, :nv], stages[_ACC + 2, :nv], stages[_ACC + 3, :nv]
+        for k in range(nv):
+            if manifold:  # make_rk4_step's step_manifold
+                dq[k] = sixth * ((v[k] + 2.0 * (v2[k] + v3[k])) + v4[k])
+                v[k] = v[k] + sixth * ((a1[k] + 2.0 * (a2[k] + a3[k])) + a4[k])
+            else:  # its rk4_combine
+                dq[k] = (w0 * v[k] + w1 * v2[k]) + w1 * v3[k] + w0 * v4[k]
+                v[k] = v[k] + ((w0 * a1[k] + w1 * a2[k]) + w1 * a3[k] + w0 * a4[k])
+        _move(table, q, dq, q_stage)
+        q[:] = q_stage
+    return True
+
+
+__all__ = [
+    "TABLE_WIDTH",
+    "WORK_WIDTH",
+    "forward_dynamics",
+    "plant_table",
+    "rk4_steps",
+    "work_arrays",
+]
