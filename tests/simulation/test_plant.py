@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
 import pinocchio as pin
 import pytest
 
+import fracpin as fp
 from _sim_helpers import PD, PinRobot, Torque, hold, pendulum, planar_2link, sine_traj
-from fracpin.simulation.plant import make_rk4_step
+from fracpin.simulation.plant import RK4Plant, make_rk4_step
 from fracpin.simulation.simulator import simulate
 
 
@@ -109,3 +111,25 @@ def test_compiled_vector_step_copies_a_reused_acceleration_buffer():
         q, v, tau = rng.standard_normal((3, 2))
         for a, b in zip(step(q, v, tau), step_reusing(q, v, tau), strict=True):
             np.testing.assert_array_equal(a, b)
+
+
+def test_fresh_forward_step_is_the_copying_step_bit_for_bit():
+    """pin.aba returns a new array each call, so its results need no copy: same step exactly."""
+    robot = planar_2link()
+    model, data = robot.model, robot.model.createData()
+    q, v, tau = np.ones((3, 2))
+    first = pin.aba(model, data, q, v, tau)
+    kept = first.copy()
+    pin.aba(model, data, q + 1.0, v, tau)
+    np.testing.assert_array_equal(first, kept)  # not a view of data.ddq
+    forward = functools.partial(pin.aba, model, data)
+    copying = make_rk4_step(forward, None, 2, 1e-3)
+    fresh = make_rk4_step(forward, None, 2, 1e-3, fresh=True)
+    rng = np.random.default_rng(5)
+    for _ in range(5):
+        q, v, tau = rng.standard_normal((3, 2))
+        for a, b in zip(copying(q, v, tau), fresh(q, v, tau), strict=True):
+            np.testing.assert_array_equal(a, b)
+    plant = RK4Plant(fp.load_robot("planar_2link"))
+    plant.reset([0.1, 0.2], [0.0, 0.0])
+    assert plant._fresh  # the robot's own plant found pin.aba

@@ -77,6 +77,7 @@ def make_rk4_step(
     integrate: Callable[[FloatArray, FloatArray], FloatArray] | None,
     nv: int,
     h: float,
+    fresh: bool = False,
 ) -> Callable[[FloatArray, FloatArray, FloatArray], tuple[FloatArray, FloatArray]]:
     r"""Return ``step(q, v, tau) -> (q, v)``: one classical RK4 step with constant torque.
 
@@ -93,6 +94,9 @@ def make_rk4_step(
             for plain addition (vector-space configuration).
         nv: Velocity dimension.
         h: Step length [s].
+        fresh: ``forward`` returns a new array each call (``pinocchio.aba``
+            does): its results are used as they are. Otherwise they are
+            copied, so that a ``forward`` that reuses its own buffer stays right.
 
     Returns:
         ``step(q, v, tau) -> (q, v)``, the state after one step of ``h`` [s]
@@ -106,6 +110,23 @@ def make_rk4_step(
         v2, v3, v4 = v_stage
         # the accelerations are copied: a forward that returns its own reused buffer stays right
         a1, a2, a3, a4 = np.empty((4, nv))
+
+        def step_fresh(
+            q: FloatArray, v: FloatArray, tau: FloatArray
+        ) -> tuple[FloatArray, FloatArray]:
+            b1 = forward(q, v, tau)
+            rk4_stage(q, v, v, b1, half, q_stage, v2)
+            b2 = forward(q_stage, v2, tau)
+            rk4_stage(q, v, v2, b2, half, q_stage, v3)
+            b3 = forward(q_stage, v3, tau)
+            rk4_stage(q, v, v3, b3, h, q_stage, v4)
+            b4 = forward(q_stage, v4, tau)
+            q_next, v_next = np.empty(nv), np.empty(nv)
+            rk4_combine(q, v, v_stage, b1, b2, b3, b4, weights, q_next, v_next)
+            return q_next, v_next
+
+        if fresh:
+            return step_fresh
 
         def step_vector(
             q: FloatArray, v: FloatArray, tau: FloatArray
@@ -243,6 +264,7 @@ class RK4Plant:
             default the fastest equivalent that :func:`plant_dynamics` finds at
             the first :meth:`reset`).
         integrate: With ``forward``: ``integrate(q, dq)``, or ``None`` for addition.
+        fresh: With ``forward``: it returns a new array each call (no copy needed).
     """
 
     def __init__(
@@ -252,6 +274,7 @@ class RK4Plant:
         timestep: float | None = None,
         forward: Callable[..., FloatArray] | None = None,
         integrate: Callable[[FloatArray, FloatArray], FloatArray] | None = None,
+        fresh: bool = False,
     ) -> None:
         self.robot = robot
         self.name = str(getattr(robot, "name", type(robot).__name__))
@@ -259,6 +282,7 @@ class RK4Plant:
         self.timestep = None if timestep is None else positive_scalar(timestep, "timestep")
         self.torque_limits: FloatArray | None = None
         self._dynamics = None if forward is None else (forward, integrate)
+        self._fresh = fresh and forward is not None
         self._steppers: dict[float, tuple[int, Stepper]] = {}
         self._q = np.zeros(self.nq)
         self._v = np.zeros(self.nv)
@@ -278,7 +302,15 @@ class RK4Plant:
         self._q = as_vector(q, self.nq, "q").copy()
         self._v = as_vector(v, self.nv, "v").copy()
         if self._dynamics is None:
-            self._dynamics = plant_dynamics(self.robot, self._q, self._v)
+            self._set_dynamics()
+
+    def _set_dynamics(self) -> None:
+        """The fastest forward dynamics (:func:`plant_dynamics`); ``pinocchio.aba``'s are fresh."""
+        import pinocchio as pin  # as plant_dynamics: only when a robot's own dynamics are needed
+
+        self._dynamics = plant_dynamics(self.robot, self._q, self._v)
+        forward = self._dynamics[0]
+        self._fresh = isinstance(forward, functools.partial) and forward.func is pin.aba
 
     def step(self, tau: ArrayLike, duration: float) -> FloatArray:
         """Hold the torque ``tau`` [N·m] for ``duration`` [s]; return the torque applied.
@@ -296,10 +328,11 @@ class RK4Plant:
         stepper = self._steppers.get(duration)
         if stepper is None:
             if self._dynamics is None:
-                self._dynamics = plant_dynamics(self.robot, self._q, self._v)
-            forward, integrate = self._dynamics
+                self._set_dynamics()
+            forward, integrate = self._dynamics  # type: ignore[misc]
             n = substep_count(duration, self.timestep)
-            stepper = (n, make_rk4_step(forward, integrate, self.nv, duration / n))
+            rk4 = make_rk4_step(forward, integrate, self.nv, duration / n, self._fresh)
+            stepper = (n, rk4)
             self._steppers[duration] = stepper
         n, rk4 = stepper
         q, v = self._q, self._v
