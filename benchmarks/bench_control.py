@@ -174,26 +174,89 @@ def profile(robot: fp.Robot, alphas: list[float], calls: int) -> list[tuple[str,
     return timed
 
 
-def paper_wall_time(duration: float = 1.0) -> tuple[float, float]:
-    """Wall and CPU time per simulated second of the paper's case, bank of 3, dt = 2e-4 [s]."""
+class ZeroTorque:
+    """A controller that returns zeros (the loop and the plant alone)."""
+
+    def __init__(self, nv: int) -> None:
+        self.zero = np.zeros(nv)
+
+    def update(self, *_: object) -> np.ndarray:
+        """The zero torque."""
+        return self.zero
+
+
+def paper_wall_time(
+    duration: float = 1.0, engine: str | None = None, zero_torque: bool = False
+) -> tuple[float, float]:
+    """Wall and CPU time per simulated second of the paper's case, bank of 3, dt = 2e-4 [s].
+
+    Args:
+        duration: Simulated time [s].
+        engine: ``None``: the robot itself as plant (``RK4Plant``, the default
+            of ``fp.simulate``); else ``fp.plants.PinocchioPlant(robot, engine=engine)``.
+        zero_torque: A controller that returns zeros instead of the composite one.
+    """
     robot = fp.load_robot("planar_2link")
     paper = fp.paper
-    ctrl = fp.CompositeAdaptiveController(
-        robot,
-        paper.LAMBDA,
-        paper.KD,
-        paper.GAMMA,
-        paper.LAM_F,
-        alphas=[1.0, 0.7, 0.5],
-        dt=DT,
-        parametrization=paper.paper_parametrization(robot),
-        theta0=paper.THETA0,
+    plant = None if engine is None else fp.plants.PinocchioPlant(robot, engine=engine)
+    ctrl: object = (
+        ZeroTorque(robot.nv)
+        if zero_torque
+        else fp.CompositeAdaptiveController(
+            robot,
+            paper.LAMBDA,
+            paper.KD,
+            paper.GAMMA,
+            paper.LAM_F,
+            alphas=[1.0, 0.7, 0.5],
+            dt=DT,
+            parametrization=paper.paper_parametrization(robot),
+            theta0=paper.THETA0,
+        )
     )
     traj = fp.trajectories.Cosine(paper.TRAJECTORY_AMPLITUDE, paper.TRAJECTORY_FREQUENCY)
-    fp.simulate(robot, ctrl, traj, duration=0.01, dt=DT, progress=False)  # warm-up
+    run = {"trajectory": traj, "dt": DT, "progress": False, "plant": plant}
+    fp.simulate(robot, ctrl, duration=0.01, **run)  # type: ignore[arg-type]  # warm-up
     start, cpu = time.perf_counter(), time.process_time()
-    fp.simulate(robot, ctrl, traj, duration=duration, dt=DT, progress=False)
+    fp.simulate(robot, ctrl, duration=duration, **run)  # type: ignore[arg-type]
     return (time.perf_counter() - start) / duration, (time.process_time() - cpu) / duration
+
+
+def plant_step(robot: fp.Robot, engine: str, friction: bool) -> Callable[[], None]:
+    """One ``PinocchioPlant.step`` of one RK4 step (dt = 2e-4 s) from a random state."""
+    extra = {"viscous": 0.5, "coulomb": 0.3, "armature": 0.05} if friction else {}
+    plant = fp.plants.PinocchioPlant(robot, engine=engine, **extra)  # type: ignore[arg-type]
+    rng = np.random.default_rng(2)
+    plant.reset(robot.random_configuration(rng), 0.1 * rng.standard_normal(robot.nv))
+    tau = 0.1 * rng.standard_normal(robot.nv)
+
+    def call() -> None:
+        plant.step(tau, DT)
+
+    return call
+
+
+def print_engines(calls: int, duration: float) -> None:
+    """µs per plant step and the paper's case, with each plant engine."""
+    header = f"{'plant step us':<24} {'pinocchio':>10} {'compiled':>10} {'ratio':>7}"
+    print(f"\n{header}\n{'-' * len(header)}")
+    for name in ROBOTS:
+        robot = fp.load_robot(name)
+        for friction in (False, True):
+            pinocchio, compiled = (
+                best_time(plant_step(robot, engine, friction), calls)
+                for engine in ("pinocchio", "compiled")
+            )
+            label = f"{name}{' +friction' if friction else ''}"
+            print(f"{label:<24} {pinocchio:>10.2f} {compiled:>10.2f} {pinocchio / compiled:>7.2f}")
+    print(f"\npaper case, dt = {DT:g} s: s of wall (CPU) time per simulated second")
+    for plant in (None, "pinocchio", "compiled"):
+        label = "robot (RK4Plant)" if plant is None else f"PinocchioPlant {plant}"
+        cells = [paper_wall_time(duration, plant, zero_torque=zero) for zero in (True, False)]
+        print(
+            f"  {label:<26} zero torque {cells[0][0]:.3f} ({cells[0][1]:.3f})"
+            f"   composite {cells[1][0]:.3f} ({cells[1][1]:.3f})"
+        )
 
 
 def main() -> None:
@@ -203,8 +266,14 @@ def main() -> None:
     parser.add_argument(
         "--table-only", action="store_true", help="the table alone (also runs on older fracpin)"
     )
+    parser.add_argument(
+        "--engines", action="store_true", help="only the plant engines: plant steps, paper case"
+    )
     args = parser.parse_args()
     calls = 300 if args.quick else 2000
+    if args.engines:
+        print_engines(calls * 5, 0.2 if args.quick else 1.0)
+        return
     header = (
         f"{'robot':<13} {'dim':>4} {'orders':<9} {'update us':>10} {'pin floor us':>13}"
         f" {'SL floor us':>12} {'update/floor':>13}"
