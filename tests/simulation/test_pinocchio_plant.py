@@ -262,3 +262,14 @@ def test_pinocchio_engine_friction_is_friction_torque_bit_for_bit(smoothing):
         plant.step(tau, 1e-3)
         np.testing.assert_array_equal(plant.q, q)
         np.testing.assert_array_equal(plant.v, v)
+
+
+def test_compiled_engine_follows_limits_set_after_construction():
+    """torque_limits assigned later (as simulate may read it) saturates both engines alike."""
+    robot = fp.load_robot("planar_2link")
+    plants = [PinocchioPlant(robot, engine=e) for e in ("pinocchio", "compiled")]
+    for plant in plants:
+        plant.torque_limits = np.array([0.5, 0.25])
+        np.testing.assert_array_equal(plant.step(np.array([3.0, -3.0]), 1e-3), [0.5, -0.25])
+    assert _relative(plants[1].v, plants[0].v) < 1e-13
+    assert "engine='compiled'" in repr(plants[1])

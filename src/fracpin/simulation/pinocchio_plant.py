@@ -18,6 +18,11 @@ with the friction columns faces a plant of exactly its kind. Near rest the
 smoothed friction acts as a damper of :math:`F_c/\varepsilon`: keep
 ``timestep`` :math:`\cdot F_c / (\varepsilon\,(M_{ii} + I_{a,i}))` below about 2.
 :math:`\operatorname{sat}` clips each joint at its limit (``torque_limits``).
+``engine="compiled"`` integrates the same equation with the same RK4
+arithmetic in one compiled call a :meth:`PinocchioPlant.step`
+(:mod:`~fracpin.simulation.dynamics_kernel`, its own articulated-body
+algorithm; within ~1e-14 of ``pinocchio.aba``), without the four Python→C++
+calls a RK4 step.
 
 Example:
     >>> plant = PinocchioPlant(robot, viscous=1.0, coulomb=0.5, armature=0.05,
@@ -106,14 +111,13 @@ class PinocchioPlant(RK4Plant):
         model.armature = self.armature.copy()
         data = model.createData()
         frictionless = not (np.any(self.viscous) or np.any(self.coulomb))
-        viscous, coulomb = self.viscous, self.coulomb
-        smoothing = self.coulomb_smoothing
-        inverse = 1.0 / smoothing if smoothing else 0.0
-        offset = np.asarray(0.0)
 
-        def friction(v: FloatArray) -> FloatArray:  # friction_torque's arithmetic, fewer calls
-            sign = np.tanh(v * inverse) if smoothing else np.sign(v)
-            return viscous * v + coulomb * sign + offset
+        def friction(v: FloatArray) -> FloatArray:
+            # friction_torque's arithmetic in fewer calls; its "+ offset" (0) is left out:
+            # x + 0.0 is x but for the sign of an exact zero, which tau - friction keeps equal
+            smoothing = self.coulomb_smoothing
+            sign = np.tanh(v * (1.0 / smoothing)) if smoothing else np.sign(v)
+            return self.viscous * v + self.coulomb * sign
 
         def forward(q: FloatArray, v: FloatArray, tau: FloatArray) -> FloatArray:
             return pin.aba(model, data, q, v, tau - friction(v))
@@ -128,13 +132,19 @@ class PinocchioPlant(RK4Plant):
         )  # fmt: skip
         self.torque_limits = torque_limit_vector(torque_limits, robot.effort_limits)
         if engine == "compiled":
-            self._table = plant_table(
-                model, self.armature, self.viscous, self.coulomb, self.coulomb_smoothing,
-                self.torque_limits,
-            )  # fmt: skip
+            self._model = model
+            self._table = self._make_table()
             self._work, self._stages = work_arrays(self._table, robot.nq)
             self._periods: dict[float, tuple[float, int]] = {}
         self.reset(robot.neutral(), np.zeros(nv))
+
+    def _make_table(self) -> FloatArray:
+        """The compiled engine's table, with the torque limits of now."""
+        self._limits = self.torque_limits
+        return plant_table(
+            self._model, self.armature, self.viscous, self.coulomb, self.coulomb_smoothing,
+            self.torque_limits,
+        )  # fmt: skip
 
     def step(self, tau: ArrayLike, duration: float) -> FloatArray:
         """Hold the torque ``tau`` [N·m] for ``duration`` [s]; return the torque applied.
@@ -148,6 +158,8 @@ class PinocchioPlant(RK4Plant):
         """
         if self.engine == "pinocchio":
             return super().step(tau, duration)
+        if self.torque_limits is not self._limits:  # set anew since: the table follows
+            self._table = self._make_table()
         period = self._periods.get(duration)
         if period is None:
             n = substep_count(duration, self.timestep)
@@ -168,7 +180,8 @@ class PinocchioPlant(RK4Plant):
         return (
             f"PinocchioPlant({self.name!r}, viscous={self.viscous.tolist()},"
             f" coulomb={self.coulomb.tolist()}, armature={self.armature.tolist()},"
-            f" torque_limits={None if self.torque_limits is None else self.torque_limits.tolist()})"
+            f" torque_limits={None if self.torque_limits is None else self.torque_limits.tolist()}"
+            + (")" if self.engine == "pinocchio" else f", engine={self.engine!r})")
         )
 
     def friction_torque(self, v: ArrayLike) -> FloatArray:
