@@ -10,6 +10,7 @@ import pinocchio as pin
 import pytest
 
 import fracpin as fp
+from _plant_cases import relative
 from _sim_helpers import Torque, hold, rotor_urdf
 from fracpin.simulation.pinocchio_plant import PinocchioPlant
 from fracpin.simulation.plant import make_rk4_step
@@ -146,13 +147,9 @@ def _paper_case() -> tuple[fp.Robot, fp.CompositeAdaptiveController, fp.trajecto
     )
 
 
-def _relative(a: np.ndarray, b: np.ndarray) -> float:
-    return float(np.max(np.abs(a - b)) / max(1.0, float(np.max(np.abs(b)))))
-
-
 def _assert_runs_agree(a: fp.SimulationResult, b: fp.SimulationResult, tolerance: float) -> None:
     for key in ("q", "v", "tau", "theta"):
-        assert _relative(getattr(a, key), getattr(b, key)) < tolerance, key
+        assert relative(getattr(a, key), getattr(b, key)) < tolerance, key
 
 
 def test_compiled_engine_follows_pinocchio_in_the_paper_closed_loop():
@@ -201,7 +198,7 @@ def test_compiled_engine_takes_torques_as_the_pinocchio_engine_does():
         buffer[:] = k - 2.5  # the caller refills its buffer between steps
         steps = [plant.step(tau, 1e-3) for plant in plants]
         np.testing.assert_array_equal(steps[0], steps[1])
-        assert _relative(plants[1].v, plants[0].v) < 1e-13
+        assert relative(plants[1].v, plants[0].v) < 1e-13
         applied = [plant.step(tau, 1e-3) for plant in limited]
         np.testing.assert_array_equal(applied[0], applied[1])
         assert applied[1] is not limited[1].step(tau, 1e-3)  # a fresh array each step
@@ -271,5 +268,5 @@ def test_compiled_engine_follows_limits_set_after_construction():
     for plant in plants:
         plant.torque_limits = np.array([0.5, 0.25])
         np.testing.assert_array_equal(plant.step(np.array([3.0, -3.0]), 1e-3), [0.5, -0.25])
-    assert _relative(plants[1].v, plants[0].v) < 1e-13
+    assert relative(plants[1].v, plants[0].v) < 1e-13
     assert "engine='compiled'" in repr(plants[1])

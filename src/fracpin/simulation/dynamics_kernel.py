@@ -1,11 +1,12 @@
-r"""Compiled (numba) plant: forward dynamics and whole RK4 control periods in one call.
+r"""Compiled (numba) forward dynamics of a plant: armature, friction, the world-frame ABA.
 
-The opt-in ``engine="compiled"`` of :class:`~fracpin.simulation.pinocchio_plant.PinocchioPlant`.
-Python→C++ call overhead, not arithmetic, dominated a plant step (four
-``pinocchio.aba`` calls of ~2 µs each for ~0.2 µs of arithmetic on the 2-link
-arm), so :func:`rk4_steps` does every RK4 substep of a control period in one
-call, with the world-frame articulated-body algorithm (as Pinocchio's
-``aba``) of :func:`forward_dynamics`:
+The dynamics of the opt-in ``engine="compiled"`` of
+:class:`~fracpin.simulation.pinocchio_plant.PinocchioPlant`, which
+:func:`~fracpin.simulation.rk4_kernel.rk4_steps` integrates a whole control
+period in one call: Python→C++ call overhead, not arithmetic, dominated a
+plant step (four ``pinocchio.aba`` calls of ~2 µs each for ~0.2 µs of
+arithmetic on the 2-link arm). :func:`forward_dynamics` is the world-frame
+articulated-body algorithm (as Pinocchio's ``aba``):
 
 .. math::
 
@@ -21,10 +22,9 @@ call, with the world-frame articulated-body algorithm (as Pinocchio's
 all in the world frame at the origin (:math:`I^A_i` starts at body *i*'s
 inertia, :math:`p^A_i = V_i \times^* I_i V_i`, :math:`c_i = \dot S_i \dot q_i`,
 :math:`a_0 = -g`); the kinematics is :mod:`~fracpin.regressors.momentum_kernel`'s.
-The RK4 arithmetic is :func:`~fracpin.simulation.plant.make_rk4_step`'s, on
-the manifold when a joint is continuous ((cos, sin) rotated, with Pinocchio's
-first-order renormalisation). Joints: revolute (bounded or not) and prismatic
-about any fixed axis (:func:`plant_table` names any other).
+Joints: revolute (bounded or not) and prismatic about any fixed axis
+(:func:`plant_table` names any other). Agrees with ``pinocchio.aba`` to ~1e-14
+relative (tests).
 """
 
 from __future__ import annotations
@@ -38,7 +38,6 @@ import pinocchio as pin
 from ..errors import ParameterError
 from ..regressors.momentum_kernel import (
     _DS,
-    _IQ,
     _IV,
     _KIND,
     _PARENT,
@@ -59,7 +58,6 @@ _INV_EPS, _EXACT_SIGN, _FRICTION, _MANIFOLD = 6, 7, 8, 9
 # work columns after momentum_kernel's 30: articulated inertia, bias force, c, U, D, u, a, R Ic
 _IA, _PA, _C, _U, _D, _UU, _A, _T = 30, 66, 72, 78, 84, 85, 86, 92
 WORK_WIDTH = 101
-_DQ, _TAU, _QS, _VS, _ACC = 0, 1, 2, 3, 7  # stage rows: dq, torque, q_i, v_1..v_4, a_1..a_4
 _SIGNATURE = "void(f8[:, ::1], f8[:, ::1], f8[::1], f8[::1], f8[::1], f8[::1])"
 
 
@@ -128,10 +126,9 @@ def _single(joint: pin.JointModel) -> pin.Model:
     return model
 
 
-def work_arrays(table: FloatArray, nq: int) -> tuple[FloatArray, FloatArray]:
-    """Scratch memory of the kernels: ``(work, stages)``."""
-    nb = table.shape[0] - 1
-    return np.zeros((nb + 1, WORK_WIDTH)), np.zeros((11, max(nq, nb)))
+def work_array(table: FloatArray) -> FloatArray:
+    """Scratch memory of :func:`forward_dynamics` for the model of ``table``."""
+    return np.zeros((table.shape[0], WORK_WIDTH))
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
@@ -171,13 +168,22 @@ def _aba(table, q, v, tau, work, out):  # type: ignore[no-untyped-def]
         for a in range(3):
             for b in range(3):
                 w[_IA + 6 * (3 + a) + b] = w[_IA + 6 * b + 3 + a]
-        for a in range(6):  # h = I V in the bias-force columns for now
-            total = 0.0
-            for b in range(6):
-                total += w[_IA + 6 * a + b] * w[_V + b]
-            w[_U + a] = total
         l0, l1, l2, o0, o1, o2 = w[_V], w[_V + 1], w[_V + 2], w[_V + 3], w[_V + 4], w[_V + 5]
-        h0, h1, h2, k0, k1, k2 = w[_U], w[_U + 1], w[_U + 2], w[_U + 3], w[_U + 4], w[_U + 5]
+        h0 = m * (l0 + o1 * r2 - o2 * r1)  # momentum: m (v + w x r), r x h + R Ic R^T w
+        h1 = m * (l1 + o2 * r0 - o0 * r2)
+        h2 = m * (l2 + o0 * r1 - o1 * r0)
+        k0 = r1 * h2 - r2 * h1
+        k1 = r2 * h0 - r0 * h2
+        k2 = r0 * h1 - r1 * h0
+        k0 += (w[_T] * w[0] + w[_T + 1] * w[1] + w[_T + 2] * w[2]) * o0
+        k0 += (w[_T] * w[3] + w[_T + 1] * w[4] + w[_T + 2] * w[5]) * o1
+        k0 += (w[_T] * w[6] + w[_T + 1] * w[7] + w[_T + 2] * w[8]) * o2
+        k1 += (w[_T + 3] * w[0] + w[_T + 4] * w[1] + w[_T + 5] * w[2]) * o0
+        k1 += (w[_T + 3] * w[3] + w[_T + 4] * w[4] + w[_T + 5] * w[5]) * o1
+        k1 += (w[_T + 3] * w[6] + w[_T + 4] * w[7] + w[_T + 5] * w[8]) * o2
+        k2 += (w[_T + 6] * w[0] + w[_T + 7] * w[1] + w[_T + 8] * w[2]) * o0
+        k2 += (w[_T + 6] * w[3] + w[_T + 7] * w[4] + w[_T + 8] * w[5]) * o1
+        k2 += (w[_T + 6] * w[6] + w[_T + 7] * w[7] + w[_T + 8] * w[8]) * o2
         w[_PA] = o1 * h2 - o2 * h1
         w[_PA + 1] = o2 * h0 - o0 * h2
         w[_PA + 2] = o0 * h1 - o1 * h0
@@ -212,18 +218,18 @@ def _aba(table, q, v, tau, work, out):  # type: ignore[no-untyped-def]
         if parent >= 0:
             wp = work[parent]
             inv_d = 1.0 / d
-            ratio = u * inv_d
+            uc = 0.0
+            for b in range(6):
+                uc += w[_U + b] * w[_C + b]
+            ratio = (u - uc) * inv_d  # (I^A - U U^T/D) c + U u/D = I^A c + U (u - U.c)/D
             for a in range(6):
+                total = w[_PA + a]
                 ud = w[_U + a] * inv_d
                 for b in range(6):
-                    w[_IA + 6 * a + b] -= ud * w[_U + b]
-            for a in range(6):
-                total = w[_PA + a] + w[_U + a] * ratio
-                for b in range(6):
-                    total += w[_IA + 6 * a + b] * w[_C + b]
-                wp[_PA + a] += total
-            for k in range(36):
-                wp[_IA + k] += w[_IA + k]
+                    x = w[_IA + 6 * a + b]
+                    total += x * w[_C + b]
+                    wp[_IA + 6 * a + b] += x - ud * w[_U + b]
+                wp[_PA + a] += total + w[_U + a] * ratio
     for i in range(nb):  # accelerations, base to tip
         s, w = table[i], work[i]
         parent = int(s[_PARENT])
@@ -247,7 +253,7 @@ def forward_dynamics(
 
     Args:
         table: :func:`plant_table` of the model.
-        work: ``work_arrays(table, nq)[0]``.
+        work: :func:`work_array` of the table.
         q: Configuration ``(nq,)`` (not checked).
         v: Velocity ``(nv,)`` (not checked).
         tau: Joint torque ``(nv,)``, before friction.
@@ -256,109 +262,4 @@ def forward_dynamics(
     _aba(table, q, v, tau, work, out)
 
 
-@numba.njit(cache=True, nogil=True, inline="always")
-def _move(table, q, dq, out):  # type: ignore[no-untyped-def]
-    """``out = q ⊕ dq``: addition, (cos, sin) rotated for continuous joints (as Pinocchio)."""
-    nb = table.shape[0] - 1
-    if table[nb, _MANIFOLD] == 0.0:
-        for k in range(q.size):
-            out[k] = q[k] + dq[k]
-        return
-    for i in range(nb):
-        iq, iv = int(table[i, _IQ]), int(table[i, _IV])
-        if table[i, _KIND] == UNBOUNDED:
-            ca, sa, co, so = q[iq], q[iq + 1], math.cos(dq[iv]), math.sin(dq[iv])
-            x, y = ca * co - sa * so, sa * co + ca * so
-            scale = (3.0 - (x * x + y * y)) / 2.0
-            out[iq], out[iq + 1] = x * scale, y * scale
-        else:
-            out[iq] = q[iq] + dq[iv]
-
-
-@numba.njit(
-    "b1(f8[:, ::1], f8[:, ::1], f8[:, ::1], f8[::1], f8[::1], f8[::1], f8, i8)",
-    cache=True, nogil=True, error_model="numpy",
-)  # fmt: skip
-def rk4_steps(
-    table: FloatArray, work: FloatArray, stages: FloatArray, q: FloatArray, v: FloatArray,
-    tau: FloatArray, h: float, n: int,
-) -> bool:  # fmt: skip
-    """``n`` classical RK4 steps of ``h`` [s] with ``tau`` held; ``q`` and ``v`` updated in place.
-
-    The stage arithmetic of :func:`~fracpin.simulation.plant.make_rk4_step`
-    (its vector-space form, or its manifold form when a joint is continuous).
-    The torque applied (``tau`` clipped at the table's limits, as ``np.clip``)
-    is left in ``stages[1, :nv]``.
-
-    Args:
-        table: :func:`plant_table` of the model.
-        work: ``work_arrays(table, nq)[0]``.
-        stages: ``work_arrays(table, nq)[1]``.
-        q: Configuration ``(nq,)``, overwritten with the state after the steps.
-        v: Velocity ``(nv,)``, overwritten.
-        tau: Commanded joint torque ``(nv,)`` [N·m or N] (before saturation and friction).
-        h: Step [s].
-        n: Number of steps.
-
-    Returns:
-        ``False``, and nothing done, when ``tau`` has not ``nv`` finite entries.
-    """
-    nv = v.size
-    nq = q.size
-    if tau.size != nv:
-        return False
-    applied = stages[_TAU, :nv]
-    for i in range(nv):
-        x = tau[i]
-        if not math.isfinite(x):
-            return False
-        applied[i] = x
-    for i in range(nv):  # np.clip(tau, -limit, limit)
-        limit = table[i, _LIMIT]
-        iv = int(table[i, _IV])
-        x = applied[iv]
-        x = -limit if x < -limit else x
-        applied[iv] = limit if x > limit else x
-    manifold = table[table.shape[0] - 1, _MANIFOLD] != 0.0
-    dq, q_stage = stages[_DQ, :nv], stages[_QS, :nq]
-    v1, a1 = stages[_VS, :nv], stages[_ACC, :nv]
-    half = 0.5 * h
-    sixth = h / 6.0
-    w0, w1 = 1.0 * sixth, 2.0 * sixth
-    for _ in range(n):
-        v1[:] = v
-        _aba(table, q, v1, applied, work, a1)
-        for j in range(1, 4):
-            c = h if j == 3 else half
-            vj, prev_v, prev_a = (
-                stages[_VS + j, :nv],
-                stages[_VS + j - 1, :nv],
-                stages[_ACC + j - 1, :nv],
-            )
-            for k in range(nv):
-                dq[k] = c * prev_v[k]
-                vj[k] = v[k] + c * prev_a[k]
-            _move(table, q, dq, q_stage)
-            _aba(table, q_stage, vj, applied, work, stages[_ACC + j, :nv])
-        v2, v3, v4 = stages[_VS + 1, :nv], stages[_VS + 2, :nv], stages[_VS + 3, :nv]
-        a2, a3, a4 = stages[_ACC + 1, :nv], stages[_ACC + 2, :nv], stages[_ACC + 3, :nv]
-        for k in range(nv):
-            if manifold:  # make_rk4_step's step_manifold
-                dq[k] = sixth * ((v[k] + 2.0 * (v2[k] + v3[k])) + v4[k])
-                v[k] = v[k] + sixth * ((a1[k] + 2.0 * (a2[k] + a3[k])) + a4[k])
-            else:  # its rk4_combine
-                dq[k] = (w0 * v[k] + w1 * v2[k]) + w1 * v3[k] + w0 * v4[k]
-                v[k] = v[k] + ((w0 * a1[k] + w1 * a2[k]) + w1 * a3[k] + w0 * a4[k])
-        _move(table, q, dq, q_stage)
-        q[:] = q_stage
-    return True
-
-
-__all__ = [
-    "TABLE_WIDTH",
-    "WORK_WIDTH",
-    "forward_dynamics",
-    "plant_table",
-    "rk4_steps",
-    "work_arrays",
-]
+__all__ = ["TABLE_WIDTH", "WORK_WIDTH", "forward_dynamics", "plant_table", "work_array"]

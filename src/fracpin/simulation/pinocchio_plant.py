@@ -20,9 +20,9 @@ smoothed friction acts as a damper of :math:`F_c/\varepsilon`: keep
 :math:`\operatorname{sat}` clips each joint at its limit (``torque_limits``).
 ``engine="compiled"`` integrates the same equation with the same RK4
 arithmetic in one compiled call a :meth:`PinocchioPlant.step`
-(:mod:`~fracpin.simulation.dynamics_kernel`, its own articulated-body
-algorithm; within ~1e-14 of ``pinocchio.aba``), without the four Python→C++
-calls a RK4 step.
+(:func:`~fracpin.simulation.rk4_kernel.rk4_steps`; the articulated-body
+algorithm of :mod:`~fracpin.simulation.dynamics_kernel`, within ~1e-14 of
+``pinocchio.aba``), without the four Python→C++ calls a RK4 step.
 
 Example:
     >>> plant = PinocchioPlant(robot, viscous=1.0, coulomb=0.5, armature=0.05,
@@ -46,8 +46,9 @@ from ..regressors.joint_terms import COULOMB_SMOOTHING, friction_torque
 from ..robots.robot import Robot, require_robot
 from ..types import FloatArray
 from ..validation import as_vector, positive_scalar
-from .dynamics_kernel import plant_table, rk4_steps, work_arrays
+from .dynamics_kernel import plant_table, work_array
 from .plant import RK4Plant, joint_values, substep_count, torque_limit_vector
+from .rk4_kernel import rk4_steps, stage_array
 
 Engine = Literal["pinocchio", "compiled"]
 ENGINES = ("pinocchio", "compiled")
@@ -69,10 +70,11 @@ class PinocchioPlant(RK4Plant):
             (``robot.effort_limits``); or the limits [N·m], a scalar or one a joint.
         timestep: RK4 step [s]; ``None`` takes one step a control period.
         engine: ``"pinocchio"`` (``pinocchio.aba`` called from Python, four
-            calls a step) or ``"compiled"`` (:mod:`~fracpin.simulation.dynamics_kernel`:
-            the same physics and RK4 arithmetic, every substep of a
-            :meth:`step` in one compiled call; agrees with ``"pinocchio"`` to
-            ~1e-14 relative; revolute, continuous and prismatic joints only).
+            calls a step) or ``"compiled"`` (the same physics and RK4
+            arithmetic, every substep of a :meth:`step` in one compiled call,
+            :func:`~fracpin.simulation.rk4_kernel.rk4_steps` on
+            :mod:`~fracpin.simulation.dynamics_kernel`; within ~1e-14 relative
+            of ``"pinocchio"`` a step; revolute, continuous and prismatic joints only).
 
     Raises:
         ParameterError: Not a Robot; negative friction or armature; bad limits,
@@ -134,7 +136,7 @@ class PinocchioPlant(RK4Plant):
         if engine == "compiled":
             self._model = model
             self._table = self._make_table()
-            self._work, self._stages = work_arrays(self._table, robot.nq)
+            self._work, self._stages = work_array(self._table), stage_array(robot.nq, nv)
             self._periods: dict[float, tuple[float, int]] = {}
         self.reset(robot.neutral(), np.zeros(nv))
 

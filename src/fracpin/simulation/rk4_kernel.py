@@ -1,21 +1,34 @@
-r"""Compiled (numba) arithmetic of one classical RK4 step on a vector space.
-
-The forward dynamics stays Pinocchio's (``aba``, called from Python); what is
-compiled is the array arithmetic between its four calls, so that a step is
-four ``aba`` calls and four small compiled calls, with preallocated stage
-arrays, instead of some twenty NumPy operations:
+r"""Compiled (numba) arithmetic of classical RK4 steps with the torque held.
 
 .. math::
 
     k_i = (v_i, a_i),\quad (q_{i+1}, v_{i+1}) = (q, v) + c_i h\,k_i,\quad
     (q, v)^+ = (q, v) + \tfrac h6 (k_1 + 2k_2 + 2k_3 + k_4).
+
+- :func:`rk4_stage`, :func:`rk4_combine`: the arithmetic between the four
+  forward-dynamics calls of a step driven from Python
+  (:func:`~fracpin.simulation.plant.make_rk4_step`, vector space): four small
+  compiled calls with preallocated stage arrays instead of some twenty NumPy
+  operations.
+- :func:`rk4_steps`: whole control periods in one call, the forward dynamics
+  compiled too (:mod:`~fracpin.simulation.dynamics_kernel`), with the same
+  stage arithmetic, on the joint manifold when a joint is continuous ((cos, sin)
+  rotated, with Pinocchio's first-order renormalisation): the
+  ``engine="compiled"`` of :class:`~fracpin.simulation.pinocchio_plant.PinocchioPlant`.
 """
 
 from __future__ import annotations
 
-import numba
+import math
 
+import numba
+import numpy as np
+
+from ..regressors.momentum_kernel import _IQ, _IV, _KIND, UNBOUNDED
 from ..types import FloatArray
+from .dynamics_kernel import _LIMIT, _MANIFOLD, _aba
+
+_DQ, _TAU, _QS, _VS, _ACC = 0, 1, 2, 3, 7  # stage rows: dq, torque, q_i, v_1..v_4, a_1..a_4
 
 
 @numba.njit("void(f8[:], f8[:], f8[:], f8[:], f8, f8[::1], f8[::1])", cache=True, nogil=True)
@@ -73,4 +86,107 @@ def rk4_combine(
         v_next[i] = v[i] + (w0 * a1[i] + w1 * a2[i] + w2 * a3[i] + w3 * a4[i])
 
 
-__all__ = ["rk4_combine", "rk4_stage"]
+def stage_array(nq: int, nv: int) -> FloatArray:
+    """Stage memory of :func:`rk4_steps` (``stages[1, :nv]``: the torque applied)."""
+    return np.zeros((11, max(nq, nv)))
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _move(table, q, dq, out):  # type: ignore[no-untyped-def]
+    """``out = q ⊕ dq``: addition, (cos, sin) rotated for continuous joints (as Pinocchio)."""
+    nb = table.shape[0] - 1
+    if table[nb, _MANIFOLD] == 0.0:
+        for k in range(q.size):
+            out[k] = q[k] + dq[k]
+        return
+    for i in range(nb):
+        iq, iv = int(table[i, _IQ]), int(table[i, _IV])
+        if table[i, _KIND] == UNBOUNDED:
+            ca, sa, co, so = q[iq], q[iq + 1], math.cos(dq[iv]), math.sin(dq[iv])
+            x, y = ca * co - sa * so, sa * co + ca * so
+            scale = (3.0 - (x * x + y * y)) / 2.0
+            out[iq], out[iq + 1] = x * scale, y * scale
+        else:
+            out[iq] = q[iq] + dq[iv]
+
+
+@numba.njit(
+    "b1(f8[:, ::1], f8[:, ::1], f8[:, ::1], f8[::1], f8[::1], f8[::1], f8, i8)",
+    cache=True, nogil=True, error_model="numpy",
+)  # fmt: skip
+def rk4_steps(
+    table: FloatArray, work: FloatArray, stages: FloatArray, q: FloatArray, v: FloatArray,
+    tau: FloatArray, h: float, n: int,
+) -> bool:  # fmt: skip
+    """``n`` classical RK4 steps of ``h`` [s] with ``tau`` held; ``q`` and ``v`` updated in place.
+
+    The stage arithmetic of :func:`~fracpin.simulation.plant.make_rk4_step`
+    (its vector-space form, or its manifold form when a joint is continuous).
+    The torque applied (``tau`` clipped at the table's limits, as ``np.clip``)
+    is left in ``stages[1, :nv]``.
+
+    Args:
+        table: :func:`~fracpin.simulation.dynamics_kernel.plant_table` of the model.
+        work: :func:`~fracpin.simulation.dynamics_kernel.work_array` of the table.
+        stages: :func:`stage_array` of the model.
+        q: Configuration ``(nq,)``, overwritten with the state after the steps.
+        v: Velocity ``(nv,)``, overwritten.
+        tau: Commanded joint torque ``(nv,)`` [N·m or N] (before saturation and friction).
+        h: Step [s].
+        n: Number of steps.
+
+    Returns:
+        ``False``, and nothing done, when ``tau`` has not ``nv`` finite entries.
+    """
+    nv = v.size
+    nq = q.size
+    if tau.size != nv:
+        return False
+    applied = stages[_TAU, :nv]
+    for i in range(nv):
+        x = tau[i]
+        if not math.isfinite(x):
+            return False
+        applied[i] = x
+    for i in range(nv):  # np.clip(tau, -limit, limit)
+        limit = table[i, _LIMIT]
+        iv = int(table[i, _IV])
+        x = applied[iv]
+        x = -limit if x < -limit else x
+        applied[iv] = limit if x > limit else x
+    manifold = table[table.shape[0] - 1, _MANIFOLD] != 0.0
+    dq, q_stage = stages[_DQ, :nv], stages[_QS, :nq]
+    v1, a1 = stages[_VS, :nv], stages[_ACC, :nv]
+    half = 0.5 * h
+    sixth = h / 6.0
+    w0, w1 = 1.0 * sixth, 2.0 * sixth
+    for _ in range(n):
+        v1[:] = v
+        _aba(table, q, v1, applied, work, a1)
+        for j in range(1, 4):
+            c = h if j == 3 else half
+            vj, prev_v, prev_a = (
+                stages[_VS + j, :nv],
+                stages[_VS + j - 1, :nv],
+                stages[_ACC + j - 1, :nv],
+            )
+            for k in range(nv):
+                dq[k] = c * prev_v[k]
+                vj[k] = v[k] + c * prev_a[k]
+            _move(table, q, dq, q_stage)
+            _aba(table, q_stage, vj, applied, work, stages[_ACC + j, :nv])
+        v2, v3, v4 = stages[_VS + 1, :nv], stages[_VS + 2, :nv], stages[_VS + 3, :nv]
+        a2, a3, a4 = stages[_ACC + 1, :nv], stages[_ACC + 2, :nv], stages[_ACC + 3, :nv]
+        for k in range(nv):
+            if manifold:  # make_rk4_step's step_manifold
+                dq[k] = sixth * ((v[k] + 2.0 * (v2[k] + v3[k])) + v4[k])
+                v[k] = v[k] + sixth * ((a1[k] + 2.0 * (a2[k] + a3[k])) + a4[k])
+            else:  # its rk4_combine
+                dq[k] = (w0 * v[k] + w1 * v2[k]) + w1 * v3[k] + w0 * v4[k]
+                v[k] = v[k] + ((w0 * a1[k] + w1 * a2[k]) + w1 * a3[k] + w0 * a4[k])
+        _move(table, q, dq, q_stage)
+        q[:] = q_stage
+    return True
+
+
+__all__ = ["rk4_combine", "rk4_stage", "rk4_steps", "stage_array"]
