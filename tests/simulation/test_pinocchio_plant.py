@@ -198,6 +198,7 @@ def test_compiled_engine_takes_torques_as_the_pinocchio_engine_does():
         buffer[:] = k - 2.5  # the caller refills its buffer between steps
         steps = [plant.step(tau, 1e-3) for plant in plants]
         np.testing.assert_array_equal(steps[0], steps[1])
+        assert relative(plants[1].q, plants[0].q) < 1e-13
         assert relative(plants[1].v, plants[0].v) < 1e-13
         applied = [plant.step(tau, 1e-3) for plant in limited]
         np.testing.assert_array_equal(applied[0], applied[1])
