@@ -19,7 +19,13 @@ several repeats of the process CPU time (``time.process_time``, so time spent
 descheduled on a loaded machine is not counted), in one run, so ratios are
 comparable; the paper's case is wall time.
 
-Run: ``.venv/bin/python benchmarks/bench_control.py [--quick]``
+``--engines`` prints instead the plant's own cost with each engine of
+``fp.plants.PinocchioPlant`` (µs per step, frictionless and with friction and
+armature) and the paper's case with each plant (the robot itself as
+``RK4Plant``, ``engine="pinocchio"``, ``engine="compiled"``), with a controller
+that returns zeros and with the composite one.
+
+Run: ``.venv/bin/python benchmarks/bench_control.py [--quick] [--engines]``
 """
 
 from __future__ import annotations
@@ -237,7 +243,7 @@ def plant_step(robot: fp.Robot, engine: str, friction: bool) -> Callable[[], Non
 
 
 def print_engines(calls: int, duration: float) -> None:
-    """µs per plant step and the paper's case, with each plant engine."""
+    """µs per plant step and the paper's case (best of 3 runs), with each plant engine."""
     header = f"{'plant step us':<24} {'pinocchio':>10} {'compiled':>10} {'ratio':>7}"
     print(f"\n{header}\n{'-' * len(header)}")
     for name in ROBOTS:
@@ -252,7 +258,10 @@ def print_engines(calls: int, duration: float) -> None:
     print(f"\npaper case, dt = {DT:g} s: s of wall (CPU) time per simulated second")
     for plant in (None, "pinocchio", "compiled"):
         label = "robot (RK4Plant)" if plant is None else f"PinocchioPlant {plant}"
-        cells = [paper_wall_time(duration, plant, zero_torque=zero) for zero in (True, False)]
+        cells = [  # the best of 3 runs: the machine is shared
+            min(paper_wall_time(duration, plant, zero_torque=zero) for _ in range(3))
+            for zero in (True, False)
+        ]
         print(
             f"  {label:<26} zero torque {cells[0][0]:.3f} ({cells[0][1]:.3f})"
             f"   composite {cells[1][0]:.3f} ({cells[1][1]:.3f})"
