@@ -108,8 +108,6 @@ def make_rk4_step(
         q_stage = np.empty(nv)
         v_stage = np.empty((3, nv))  # v2, v3, v4: the final sum needs all three
         v2, v3, v4 = v_stage
-        # the accelerations are copied: a forward that returns its own reused buffer stays right
-        a1, a2, a3, a4 = np.empty((4, nv))
 
         def step_fresh(
             q: FloatArray, v: FloatArray, tau: FloatArray
@@ -127,6 +125,8 @@ def make_rk4_step(
 
         if fresh:
             return step_fresh
+        # the accelerations are copied: a forward that returns its own reused buffer stays right
+        a1, a2, a3, a4 = np.empty((4, nv))
 
         def step_vector(
             q: FloatArray, v: FloatArray, tau: FloatArray
