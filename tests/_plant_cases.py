@@ -9,11 +9,14 @@ import pinocchio as pin
 
 import fracpin as fp
 from _urdf_samples import MASSLESS_LINK_ARM, SKEW_ARM
+from fracpin.robots.chain import chain_robot
 from fracpin.simulation.dynamics_kernel import plant_table
 
 
 def plant_robot(name: str) -> fp.Robot:
-    """A catalogue robot, or the skew arm / the massless-link arm of _urdf_samples."""
+    """A catalogue robot, the skew or massless-link arm of _urdf_samples, or ``chain_<n>``."""
+    if name.startswith("chain_"):
+        return chain_robot(int(name[6:]))
     urdf = {"skew": SKEW_ARM, "massless": MASSLESS_LINK_ARM}.get(name)
     return fp.load_robot(name) if urdf is None else fp.Robot.from_urdf(urdf)
 

@@ -19,6 +19,7 @@ ROBOTS = [
     "kinova",
     "skew",
     "massless",
+    "chain_32",
 ]
 
 
