@@ -18,6 +18,11 @@ with the friction columns faces a plant of exactly its kind. Near rest the
 smoothed friction acts as a damper of :math:`F_c/\varepsilon`: keep
 ``timestep`` :math:`\cdot F_c / (\varepsilon\,(M_{ii} + I_{a,i}))` below about 2.
 :math:`\operatorname{sat}` clips each joint at its limit (``torque_limits``).
+``engine="compiled"`` integrates the same equation with the same RK4
+arithmetic in one compiled call a :meth:`PinocchioPlant.step`
+(:func:`~fracpin.simulation.rk4_kernel.rk4_steps`; the articulated-body
+algorithm of :mod:`~fracpin.simulation.dynamics_kernel`, within ~1e-14 of
+``pinocchio.aba``), without the four Python→C++ calls a RK4 step.
 
 Example:
     >>> plant = PinocchioPlant(robot, viscous=1.0, coulomb=0.5, armature=0.05,
@@ -29,17 +34,24 @@ Example:
 
 from __future__ import annotations
 
-from typing import Any
+import functools
+from typing import Any, Literal
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
+from ..errors import ParameterError
 from ..regressors.joint_terms import COULOMB_SMOOTHING, friction_torque
 from ..robots.robot import Robot, require_robot
 from ..types import FloatArray
-from ..validation import positive_scalar
-from .plant import RK4Plant, joint_values, torque_limit_vector
+from ..validation import as_vector, positive_scalar
+from .dynamics_kernel import plant_table, work_array
+from .plant import RK4Plant, joint_values, substep_count, torque_limit_vector
+from .rk4_kernel import rk4_steps, stage_array
+
+Engine = Literal["pinocchio", "compiled"]
+ENGINES = ("pinocchio", "compiled")
 
 
 class PinocchioPlant(RK4Plant):
@@ -57,9 +69,17 @@ class PinocchioPlant(RK4Plant):
         torque_limits: ``True`` saturates at the URDF effort limits
             (``robot.effort_limits``); or the limits [N·m], a scalar or one a joint.
         timestep: RK4 step [s]; ``None`` takes one step a control period.
+        engine: ``"pinocchio"`` (``pinocchio.aba`` called from Python, four
+            calls a step) or ``"compiled"`` (the same physics and RK4
+            arithmetic, every substep of a :meth:`step` in one compiled call,
+            :func:`~fracpin.simulation.rk4_kernel.rk4_steps` on
+            :mod:`~fracpin.simulation.dynamics_kernel`; within ~1e-14 relative
+            of ``"pinocchio"`` a step; revolute, continuous and prismatic joints only).
 
     Raises:
-        ParameterError: Not a Robot; negative friction or armature; bad limits or timestep.
+        ParameterError: Not a Robot; negative friction or armature; bad limits,
+            timestep or engine; with ``engine="compiled"``, a joint it does not
+            support (named).
         DimensionError: A vector of another size than ``robot.nv``.
     """
 
@@ -73,8 +93,15 @@ class PinocchioPlant(RK4Plant):
         armature: ArrayLike | None = None,
         torque_limits: bool | ArrayLike = False,
         timestep: float | None = None,
+        engine: Engine = "pinocchio",
     ) -> None:
         require_robot(robot, "PinocchioPlant")
+        if engine not in ENGINES:
+            raise ParameterError(
+                f"engine must be one of {ENGINES}, got {engine!r}",
+                name="engine", value=engine, expected=ENGINES,
+            )  # fmt: skip
+        self.engine: Engine = engine
         nv = int(robot.nv)
         self.viscous = joint_values(viscous, nv, "viscous")
         self.coulomb = joint_values(coulomb, nv, "coulomb")
@@ -87,26 +114,76 @@ class PinocchioPlant(RK4Plant):
         data = model.createData()
         frictionless = not (np.any(self.viscous) or np.any(self.coulomb))
 
+        def friction(v: FloatArray) -> FloatArray:
+            # friction_torque's arithmetic in fewer calls; its "+ offset" (0) is left out:
+            # x + 0.0 is x but for the sign of an exact zero, which tau - friction keeps equal
+            smoothing = self.coulomb_smoothing
+            sign = np.tanh(v * (1.0 / smoothing)) if smoothing else np.sign(v)
+            return self.viscous * v + self.coulomb * sign
+
         def forward(q: FloatArray, v: FloatArray, tau: FloatArray) -> FloatArray:
-            if frictionless:
-                return pin.aba(model, data, q, v, tau)
-            return pin.aba(model, data, q, v, tau - self.friction_torque(v))
+            return pin.aba(model, data, q, v, tau - friction(v))
 
         def integrate(q: FloatArray, dq: FloatArray) -> FloatArray:
             return pin.integrate(model, q, dq)
 
         super().__init__(
-            robot, timestep=timestep, forward=forward,
-            integrate=None if robot.nq == robot.nv else integrate,
+            robot, timestep=timestep,
+            forward=functools.partial(pin.aba, model, data) if frictionless else forward,
+            integrate=None if robot.nq == robot.nv else integrate, fresh=True,
         )  # fmt: skip
         self.torque_limits = torque_limit_vector(torque_limits, robot.effort_limits)
+        if engine == "compiled":
+            self._model = model
+            self._table = self._make_table()
+            self._work, self._stages = work_array(self._table), stage_array(robot.nq, nv)
+            self._periods: dict[float, tuple[float, int]] = {}
         self.reset(robot.neutral(), np.zeros(nv))
+
+    def _make_table(self) -> FloatArray:
+        """The compiled engine's table, with the torque limits of now."""
+        self._limits = self.torque_limits
+        return plant_table(
+            self._model, self.armature, self.viscous, self.coulomb, self.coulomb_smoothing,
+            self.torque_limits,
+        )  # fmt: skip
+
+    def step(self, tau: ArrayLike, duration: float) -> FloatArray:
+        """Hold the torque ``tau`` [N·m] for ``duration`` [s]; return the torque applied.
+
+        Args:
+            tau: Commanded joint torque, shape ``(nv,)`` [N·m].
+            duration: Control period [s] (a whole number of ``timestep``).
+
+        Returns:
+            The torque the joints got: ``tau`` clipped at ``torque_limits`` [N·m].
+        """
+        if self.engine == "pinocchio":
+            return super().step(tau, duration)
+        if self.torque_limits is not self._limits:  # set anew since: the table follows
+            self._table = self._make_table()
+        period = self._periods.get(duration)
+        if period is None:
+            n = substep_count(duration, self.timestep)
+            period = self._periods[duration] = (duration / n, n)
+        table, work, stages, q, v = self._table, self._work, self._stages, self._q, self._v
+        try:  # the kernel takes a contiguous float vector; it refuses a wrong or non-finite one
+            done = rk4_steps(table, work, stages, q, v, tau, *period)  # type: ignore[arg-type]
+        except TypeError:
+            done = False
+        if not done:  # convert, or raise the error that names the bad torque
+            tau = np.ascontiguousarray(as_vector(tau, self.nv, "tau"))
+            rk4_steps(table, work, stages, q, v, tau, *period)
+        if self.torque_limits is None:
+            return tau  # type: ignore[return-value]
+        return stages[1, : self.nv].copy()
 
     def __repr__(self) -> str:
         return (
             f"PinocchioPlant({self.name!r}, viscous={self.viscous.tolist()},"
             f" coulomb={self.coulomb.tolist()}, armature={self.armature.tolist()},"
-            f" torque_limits={None if self.torque_limits is None else self.torque_limits.tolist()})"
+            f" torque_limits={None if self.torque_limits is None else self.torque_limits.tolist()}"
+            + (")" if self.engine == "pinocchio" else f", engine={self.engine!r})")
         )
 
     def friction_torque(self, v: ArrayLike) -> FloatArray:
@@ -124,6 +201,7 @@ class PinocchioPlant(RK4Plant):
             "coulomb": self.coulomb.tolist(),
             "coulomb_smoothing": self.coulomb_smoothing,
             "armature": self.armature.tolist(),
+            "engine": self.engine,
         }
 
 
