@@ -79,11 +79,13 @@ from ..validation import (
     positive_scalar,
 )
 from .adaptive_base import AdaptiveControllerBase
+from .fused_step import FusedStep
 from .gain import GAIN_KINDS, AdaptationGain
 from .natural_gain import NaturalGain
 from .order_selection import OrderSelector
 from .state_prediction import StatePredictor
 from .torque_history import TorqueHistory
+from .tracking import TrackingState
 
 
 class CompositeAdaptiveController(AdaptiveControllerBase):
@@ -249,6 +251,7 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
             else None
         )
         self._no_torque = np.zeros(self.nv)
+        self._fused = FusedStep(self)
 
     def __repr__(self) -> str:
         return (
@@ -315,21 +318,14 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
             ref = self.surface(q, v, q_d, v_d, a_d)
             q_m, v_m = ref.q, ref.v
         Y = self.sl_regressor(ref)
-        tau_prev = self.history.paired()
-        if tau_prev is None:  # no torque yet for this (delayed) sample: restart the filters
-            self.filtered.reset()
-            tau_prev = self._no_torque
-        W_all, y_all = self.filtered.update_trusted(q_m, v_m, tau_prev)
-        residual = None
-        selector = self.selector
-        if len(self.alphas) > 1 and selector.criterion == "noise" and selector.samples_next():
-            residual = np.einsum("jnd,d->jn", W_all, self._theta) - y_all  # a priori
-        index = selector.update(t, W_all, residual)
-        W = W_all[index]
-        y = y_all[index]
-        theta = self.adaptation.step(self._theta, Y.T @ ref.s, W, y)
-        self._theta = theta
-        tau = self.torque(Y, ref, t)
+        fused = self._fused
+        if fused.available and fused.ready():  # the same kernels in one call (fused_step)
+            tau = fused(ref, Y, Y.T @ ref.s, t)
+            index = self.selector.index
+            W, y = self.filtered.outputs(index)
+        else:
+            tau, W, y, index = self._staged_step(t, ref, Y, q_m, v_m)
+        theta = self._theta
         self.history.push(tau)
         e_i = self.adaptation.residual  # W theta - y, when a compiled implicit step ran
         self.record(
@@ -343,6 +339,29 @@ class CompositeAdaptiveController(AdaptiveControllerBase):
             order_index=float(index),
         )
         return tau
+
+    def _staged_step(
+        self, t: float, ref: TrackingState, Y: FloatArray, q_m: FloatArray, v_m: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray, int]:
+        """Filters, order selection, adaptation and torque, object by object.
+
+        Returns:
+            ``(tau, W, y)`` of the order in use, and its index.
+        """
+        tau_prev = self.history.paired()
+        if tau_prev is None:  # no torque yet for this (delayed) sample: restart the filters
+            self.filtered.reset()
+            tau_prev = self._no_torque
+        W_all, y_all = self.filtered.update_trusted(q_m, v_m, tau_prev)
+        residual = None
+        selector = self.selector
+        if len(self.alphas) > 1 and selector.criterion == "noise" and selector.samples_next():
+            residual = np.einsum("jnd,d->jn", W_all, self._theta) - y_all  # a priori
+        index = selector.update(t, W_all, residual)
+        W = W_all[index]
+        y = y_all[index]
+        self._theta = self.adaptation.step(self._theta, Y.T @ ref.s, W, y)
+        return self.torque(Y, ref, t), W, y, index
 
 
 __all__ = ["CompositeAdaptiveController"]

@@ -192,25 +192,58 @@ class AdaptationGain:
             theta_next = self._compiled_midpoint(theta, Yts, W, y)
             if theta_next is not None:
                 return theta_next
-            W, y, Yts = midpoint.views(1, W.shape)  # not SPD: the numpy solve, same averages
-        else:
-            W, y, Yts = midpoint.average(W, y, Yts)
+            return self.midpoint_fallback(theta, W.shape)  # not SPD: numpy, same averages
+        W, y, Yts = midpoint.average(W, y, Yts)
         if self.kind == "constant":
             return self._exact_constant(theta, Yts, W, y)
+        return self._least_squares_midpoint(theta, Yts, W, y)
+
+    @property
+    def fused(self) -> bool:
+        """Whether the compiled midpoint steps apply (what a fused controller step needs).
+
+        True for the midpoint integration with the identity weight, no
+        forgetting, once a first sample is kept (:meth:`step` ran once).
+        """
+        return (
+            self._compiled
+            and self.integration == "midpoint"
+            and self._R_factor is None
+            and self._midpoint.started
+        )
+
+    def midpoint_buffers(self, nv: int) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Size the midpoint kernels' scratch for ``nv``; return ``(theta_next, work, residual)``.
+
+        ``theta_next`` is the next of the two estimate buffers used in turn.
+        """
+        if self.kind == "least_squares":
+            theta_next = self._prepare(nv)
+            residual = self.residual
+            self.residual = _EMPTY  # of the midpoint data, not of this sample's
+            return theta_next, self._work, residual
+        if self._work.shape != (nv + 4, max(nv, self.dim)):
+            self._work = np.zeros((nv + 4, max(nv, self.dim)))
+        self._turn ^= 1
+        return self._estimates[self._turn], self._work, _EMPTY
+
+    def accept_midpoint(self) -> None:
+        """After a successful compiled least-squares step: the next ``P^-1`` becomes current."""
+        self._spare, self.P_inv = self.P_inv, self._spare
+
+    def midpoint_fallback(self, theta: FloatArray, shape: tuple[int, int]) -> FloatArray:
+        """The numpy least-squares step on the averages the compiled step left (not SPD there)."""
+        W, y, Yts = self._midpoint.views(1, shape)
         return self._least_squares_midpoint(theta, Yts, W, y)
 
     def _compiled_constant(
         self, theta: FloatArray, Yts: FloatArray, W: FloatArray, y: FloatArray
     ) -> FloatArray:
         """The exact constant-gain midpoint step in one compiled call (:mod:`.constant_kernel`)."""
-        nv = W.shape[0]
-        if self._work.shape != (nv + 4, max(nv, self.dim)):
-            self._work = np.zeros((nv + 4, max(nv, self.dim)))
-        self._turn ^= 1
-        theta_next = self._estimates[self._turn]
+        theta_next, work, _ = self.midpoint_buffers(W.shape[0])
         midpoint_constant_step(
             self._gamma_kernel, self._Gamma_diag is not None, W, y, theta, Yts, self.dt,
-            self._midpoint.data, self._work, theta_next,
+            self._midpoint.data, work, theta_next,
         )  # fmt: skip
         return theta_next
 
@@ -218,16 +251,14 @@ class AdaptationGain:
         self, theta: FloatArray, Yts: FloatArray, W: FloatArray, y: FloatArray
     ) -> FloatArray | None:
         """The midpoint least-squares step in one compiled call (averages and the next ``P^-1``)."""
-        theta_next = self._prepare(W.shape[0])
-        spare = self._spare
+        theta_next, work, residual = self.midpoint_buffers(W.shape[0])
         done = midpoint_least_squares_step(
-            self.P_inv, spare, W, y, theta, Yts, self.dt, self._work, self._midpoint.data,
-            theta_next, self.residual,
+            self.P_inv, self._spare, W, y, theta, Yts, self.dt, work, self._midpoint.data,
+            theta_next, residual,
         )  # fmt: skip
-        self.residual = _EMPTY  # of the midpoint data, not of this sample's
         if not done:
             return None
-        self._spare, self.P_inv = self.P_inv, spare
+        self.accept_midpoint()
         return theta_next
 
     def _least_squares_midpoint(

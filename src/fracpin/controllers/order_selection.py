@@ -134,6 +134,20 @@ class OrderSelector:
         """Whether the next :meth:`update` accumulates its sample (else ``residual`` is unused)."""
         return self._count % self._stride == 0
 
+    def skips_next(self) -> bool:
+        """Whether the next :meth:`update` neither samples nor refreshes (it needs no ``W``)."""
+        count = self._count
+        return (
+            self._last_switch is not None
+            and count % self._stride != 0
+            and count % self._refresh != 0
+        )
+
+    def skip(self) -> int:
+        """:meth:`update` on a step where :meth:`skips_next` holds: count it, return the index."""
+        self._count += 1
+        return self.index
+
     def update(self, t: float, W: FloatArray, residual: FloatArray | None = None) -> int:
         r"""Account for this sample and return the order index to use.
 

@@ -61,7 +61,7 @@ class TrackingState:
 
 
 @numba.njit("i8(f8[:], f8[:], f8[:], f8[:], f8[:], f8[::1], f8[:, ::1])", cache=True, nogil=True)
-def _surface_kernel(
+def surface_kernel(
     q: FloatArray,
     v: FloatArray,
     q_d: FloatArray,
@@ -170,7 +170,7 @@ class SlidingSurface:
         # where pin.difference is the plain difference.
         self._euclidean = self.nq == self.nv
         self._model = robot.model
-        # vector space and diagonal gain: one compiled call (_surface_kernel)
+        # vector space and diagonal gain: one compiled call (surface_kernel)
         self._compiled = self._euclidean and self._diagonal is not None
 
     def _lam(self, x: FloatArray) -> FloatArray:
@@ -218,7 +218,7 @@ class SlidingSurface:
         if self._compiled:
             rows = np.empty((7, self.nv))
             try:
-                status = _surface_kernel(q, v, q_d, v_d, a_d, self._diagonal, rows)  # type: ignore[arg-type]
+                status = surface_kernel(q, v, q_d, v_d, a_d, self._diagonal, rows)  # type: ignore[arg-type]
             except TypeError:  # not float64 vectors: the checked path below
                 status = 1
             if status == 0:
@@ -247,4 +247,4 @@ class SlidingSurface:
         )
 
 
-__all__ = ["SlidingSurface", "TrackingState", "feedback_torque"]
+__all__ = ["SlidingSurface", "TrackingState", "feedback_torque", "surface_kernel"]

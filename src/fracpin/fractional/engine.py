@@ -159,14 +159,23 @@ class ModalEngine:
             self._held.fill(0.0)
         self._phase = 0
 
+    def tick(self) -> None:
+        """Count one compiled step (:func:`~fracpin.fractional.modal_kernel.modal_step`).
+
+        Every ``period`` steps the states below ``TINY`` are flushed to zero;
+        a caller that runs ``modal_step`` itself on this engine's arrays
+        calls this after it.
+        """
+        self._phase += 1
+        if self._phase == self._period:
+            self._phase = 0
+            flush_tiny(self._state, TINY)
+
     def advance(self, u: FloatArray, y: FloatArray) -> None:
         """Advance one sample: ``u`` is ``(n_channels,)``, ``y`` ``(n_out, n_channels)``."""
         if self.compiled:
             modal_step(self._poles, self._out, self._state, self._held, u, y, self.foh)
-            self._phase += 1
-            if self._phase == self._period:
-                self._phase = 0
-                flush_tiny(self._state, TINY)
+            self.tick()
             return
         m, phase = self._m, self._phase
         for cols, z in zip(self._slices, self._z, strict=True):

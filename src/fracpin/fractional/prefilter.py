@@ -43,11 +43,11 @@ from ..types import FloatArray
 from ..validation import positive_scalar
 from .lowpass import FractionalLowPass
 
-__all__ = ["Prefilter", "derivative_noise_gain"]
+__all__ = ["Prefilter", "cascade_step", "derivative_noise_gain"]
 
 
 @numba.njit("void(f8[::1], f8, f8, f8, f8[:, ::1], f8[:, ::1])", cache=True, nogil=True)
-def _cascade_step(x: FloatArray, pole: float, b0: float, b1: float, state: FloatArray,
+def cascade_step(x: FloatArray, pole: float, b0: float, b1: float, state: FloatArray,
                   inputs: FloatArray) -> None:  # fmt: skip
     """Advance the sections over every channel; ``x`` is the input, overwritten by the output.
 
@@ -140,7 +140,7 @@ class Prefilter:
                 expected=self._shape,
                 got=x.shape,
             )
-        _cascade_step(x.reshape(-1), self.pole, self.b0, self.b1, self._state, self._inputs)
+        cascade_step(x.reshape(-1), self.pole, self.b0, self.b1, self._state, self._inputs)
         return x
 
     def frequency_response(self, omega: ArrayLike) -> np.ndarray:

@@ -252,6 +252,11 @@ class FilteredRegressor:
             head += project(self._coulomb_correction(previous_v, v))
         return self._filter(v, previous_v, tau_applied)
 
+    def outputs(self, index: int) -> tuple[FloatArray, FloatArray]:
+        """``(W, y)`` of order ``index`` at the last sample: views of this object's buffer."""
+        bank = self._output.reshape(len(self.alphas), self.nv, self.dim + 1)
+        return bank[index, :, : self.dim], bank[index, :, self.dim]
+
     def _restart(self) -> tuple[FloatArray, FloatArray]:
         """First sample: filters at rest, zero outputs."""
         self.bank.reset()
