@@ -160,12 +160,7 @@ class PinocchioPlant(RK4Plant):
         """
         if self.engine == "pinocchio":
             return super().step(tau, duration)
-        if self.torque_limits is not self._limits:  # set anew since: the table follows
-            self._table = self._make_table()
-        period = self._periods.get(duration)
-        if period is None:
-            n = substep_count(duration, self.timestep)
-            period = self._periods[duration] = (duration / n, n)
+        period = self._period(duration)
         table, work, stages, q, v = self._table, self._work, self._stages, self._q, self._v
         try:  # the kernel takes a contiguous float vector; it refuses a wrong or non-finite one
             done = rk4_steps(table, work, stages, q, v, tau, *period)  # type: ignore[arg-type]
@@ -177,6 +172,35 @@ class PinocchioPlant(RK4Plant):
         if self.torque_limits is None:
             return tau  # type: ignore[return-value]
         return stages[1, : self.nv].copy()
+
+    def kernel_arrays(self, duration: float) -> tuple[Any, ...] | None:
+        """What :func:`~fracpin.simulation.rk4_kernel.rk4_steps` needs for a ``duration``.
+
+        For a caller that runs the steps in its own compiled loop
+        (:mod:`~fracpin.simulation.compiled_run`).
+
+        Returns:
+            ``(table, work, stages, q, v, h, n)`` (``q`` and ``v``: the plant's state
+            arrays, advanced in place by the kernel; ``n`` steps of ``h`` [s]), or
+            ``None`` with the Pinocchio engine.
+        """
+        if self.engine != "compiled":
+            return None
+        h, n = self._period(duration)  # first: it may rebuild the table
+        return (self._table, self._work, self._stages, self._q, self._v, h, n)
+
+    def _period(self, duration: float) -> tuple[float, int]:
+        """``(h, n)``: the compiled engine's ``n`` RK4 steps of ``h`` [s] in ``duration``.
+
+        Rebuilds the engine's table first if ``torque_limits`` was set anew.
+        """
+        if self.torque_limits is not self._limits:  # set anew since: the table follows
+            self._table = self._make_table()
+        period = self._periods.get(duration)
+        if period is None:
+            n = substep_count(duration, self.timestep)
+            period = self._periods[duration] = (duration / n, n)
+        return period
 
     def __repr__(self) -> str:
         return (

@@ -43,6 +43,7 @@ from ..types import (
     TorqueFeedback,
     Trajectory,
 )
+from .compiled_run import DIVERGED, NOT_FINITE, CompiledRun
 from .divergence import raise_bad_torque, raise_diverged
 from .progress import ProgressArg, ProgressBar
 from .recorder import Recorder
@@ -178,10 +179,32 @@ def _run(
     )
     chunk_start = 0
     pairs: list[tuple[str, FloatArray]] = []
+    # the arithmetic-only stretches in one compiled call (compiled_run), where it covers the loop
+    fast = CompiledRun.build(setup, controller, rec, chunk is not None)
     rows = 0
     k = 0
     try:
-        for k in range(nsteps + 1):
+        while k <= nsteps:
+            if fast is not None and 0 < k < nsteps and fast.ready():
+                assert chunk is not None
+                if k - chunk_start >= len(chunk[0]):
+                    chunk_start = k
+                    chunk = trajectory_chunk(trajectory, t_rec[k : k + TRAJECTORY_CHUNK], setup)
+                end = min(nsteps, chunk_start + len(chunk[0]))
+                if bar.enabled:  # the bar is updated after step bar.next, by the loop below
+                    end = min(end, bar.next)
+                if end > k:
+                    k, stop = fast.run(k, end, chunk, chunk_start, t_rec)
+                    rows = k
+                    if stop == DIVERGED:
+                        q, v = plant.q, plant.v
+                        raise_diverged(setup, controller, rec, rows, k * dt, q, v, meta)
+                    if stop == NOT_FINITE:
+                        tau = np.full(setup.nv, np.nan)
+                        raise_bad_torque(
+                            setup, controller, trajectory, rec, rows, k * dt, tau, meta
+                        )
+                    q, v = plant.q, plant.v
             t = float(t_rec[k])
             if k:
                 if chunk is None:
@@ -245,6 +268,7 @@ def _run(
                 raise_diverged(setup, controller, rec, rows, (k + 1) * dt, q, v, meta)
             if bar.enabled and k >= bar.next:
                 bar.update(k, t)
+            k += 1
     except KeyboardInterrupt:
         bar.close()
         meta["interrupted_at"] = rows * dt
