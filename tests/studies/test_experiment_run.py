@@ -17,15 +17,18 @@ from fracpin.studies.experiment_run import RunRecord, build_setup, run_experimen
 PAPER = {"trajectory": "paper", "gain": "constant", "duration": 0.3, "dt": 2e-4}
 
 
-def test_paper_experiment_is_the_case_study_run() -> None:
+@pytest.mark.parametrize("plant", ["pinocchio", "compiled"])
+def test_paper_experiment_is_the_case_study_run(plant: str) -> None:
     """Trajectory = 'paper' runs exactly the case study's configuration (same estimates)."""
-    run = run_experiment(ExperimentConfig.from_mapping({**PAPER, "alpha": 0.7}))
-    reference = run_one(CaseRun((0.7,), "constant"), duration=0.3, dt=2e-4, progress=False)
+    run = run_experiment(ExperimentConfig.from_mapping({**PAPER, "alpha": 0.7, "plant": plant}))
+    reference = run_one(
+        CaseRun((0.7,), "constant"), duration=0.3, dt=2e-4, progress=False, engine=plant
+    )
     np.testing.assert_array_equal(run.result.theta, reference.theta)
     np.testing.assert_allclose(run.setup.theta_true, paper.THETA_STAR, rtol=1e-14)
     assert (
         run.result.metadata["experiment"]
-        == ExperimentConfig.from_mapping({**PAPER, "alpha": 0.7}).to_dict()
+        == ExperimentConfig.from_mapping({**PAPER, "alpha": 0.7, "plant": plant}).to_dict()
     )
 
 

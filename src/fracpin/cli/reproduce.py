@@ -18,6 +18,7 @@ examples:
   fracpin reproduce --out quick --duration 2      # a 2 s preview
   fracpin reproduce --out results --processes 1   # one core only
   fracpin reproduce --out results --quiet         # no progress, no table
+  fracpin reproduce --out results --engine pinocchio  # the plant by pinocchio.aba (slower)
 
 Writes into --out: figure1_theta1 ... figure4_theta4 (each estimate against
 time, the true value dashed), figure5/6_tracking_joint1/2, the bank's order
@@ -56,6 +57,13 @@ def add_parser(subparsers: Any, parent: argparse.ArgumentParser) -> argparse.Arg
         default=None,
         metavar="N",
         help="worker processes (default: up to 2, one per core)",
+    )
+    parser.add_argument(
+        "--engine",
+        choices=("compiled", "pinocchio"),
+        default="compiled",
+        help="the plant: fracpin's compiled ABA (default; the whole loop runs compiled)"
+        " or pinocchio.aba (~4x slower); they agree to ~1e-14 a step",
     )
     parser.add_argument(
         "--no-runs", action="store_true", help="do not save the runs (runs/*.npz, ~9 MB each)"
@@ -98,6 +106,7 @@ def run(args: argparse.Namespace) -> int:
         processes=args.processes,
         progress=False if args.quiet else None,
         save_dir=None if args.no_runs else out / "runs",
+        engine=args.engine,
     )
     if study.interrupted:
         print(

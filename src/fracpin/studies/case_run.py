@@ -15,8 +15,10 @@ import numpy as np
 
 from ..controllers import CompositeAdaptiveController
 from ..robots.catalog import load_robot
+from ..simulation.pinocchio_plant import ENGINES, Engine, PinocchioPlant
 from ..simulation.result import SimulationResult
 from ..simulation.simulator import simulate
+from ..validation import check_choice
 from . import paper
 
 #: The orders of the paper's comparison; the bank holds all of them.
@@ -67,6 +69,7 @@ def run_one(
     duration: float,
     dt: float,
     progress: Any = None,
+    engine: Engine = "compiled",
 ) -> SimulationResult:
     """Simulate one configuration of the paper's case.
 
@@ -75,10 +78,15 @@ def run_one(
         duration: Simulated time [s].
         dt: Control period [s].
         progress: Passed to :func:`~fracpin.simulation.simulator.simulate`.
+        engine: The plant's engine (:class:`~fracpin.simulation.pinocchio_plant.PinocchioPlant`):
+            ``"compiled"`` (default: with it the whole loop runs compiled,
+            :mod:`~fracpin.simulation.compiled_run`, ~4x faster) or
+            ``"pinocchio"`` (``pinocchio.aba``); the two agree to ~1e-14 a step.
 
     Returns:
         The run, with ``theta_true`` = :data:`fracpin.studies.paper.THETA_STAR`.
     """
+    check_choice(engine, ENGINES, "engine")
     robot = load_robot("planar_2link")
     orders: dict[str, Any] = (
         {"alphas": list(run.alphas)} if len(run.alphas) > 1 else {"alpha": run.alphas[0]}
@@ -90,10 +98,10 @@ def run_one(
     )  # fmt: skip
     trajectory = paper.trajectory()
     return simulate(
-        robot, controller, trajectory, duration, dt, q0=paper.Q0, v0=np.zeros(robot.nv),
-        progress=progress,
+        robot, controller, trajectory, duration, dt, plant=PinocchioPlant(robot, engine=engine),
+        q0=paper.Q0, v0=np.zeros(robot.nv), progress=progress,
         metadata={"case": run.key, "label": run.label, "alphas": list(run.alphas),
-                  "gain": run.gain, "command": "fracpin reproduce"},
+                  "gain": run.gain, "engine": engine, "command": "fracpin reproduce"},
     )  # fmt: skip
 
 

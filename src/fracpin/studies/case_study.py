@@ -36,6 +36,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import SimulationDiverged
+from ..simulation.pinocchio_plant import Engine
 from ..simulation.result import SimulationResult
 from ..validation import positive_scalar
 from .case_report import CaseStudy
@@ -112,7 +113,7 @@ def _progress_slot(index: int) -> Callable[[float], None]:
 
 
 def _worker(
-    index: int, run: CaseRun, duration: float, dt: float, save_dir: str | None
+    index: int, run: CaseRun, duration: float, dt: float, save_dir: str | None, engine: Engine
 ) -> tuple[SimulationResult, float, str | None]:
     import warnings
 
@@ -120,7 +121,7 @@ def _worker(
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # the "interrupted" warning is the parent's to give
         try:
-            result = run_one(run, duration, dt, progress=_progress_slot(index))
+            result = run_one(run, duration, dt, progress=_progress_slot(index), engine=engine)
         except SimulationDiverged as exc:  # say which run
             raise SimulationDiverged(f"run {run.key}: {exc.message}", **exc.details) from None
     wall = time.perf_counter() - start
@@ -139,6 +140,7 @@ def run_case_study(
     processes: int | None = None,
     progress: bool | None = None,
     save_dir: str | os.PathLike[str] | None = None,
+    engine: Engine = "compiled",
 ) -> CaseStudy:
     """Run every configuration of the case study.
 
@@ -152,6 +154,8 @@ def run_case_study(
         progress: One progress line on stderr (``None``: when stderr is a terminal).
         save_dir: Save each run there as ``<key>.npz`` as soon as it ends
             (in its worker process; interrupted runs too).
+        engine: The plant's engine, ``"compiled"`` or ``"pinocchio"`` (see
+            :func:`~fracpin.studies.case_run.run_one`).
 
     Returns:
         The study; on Ctrl-C, the runs so far (partial ones marked incomplete).
@@ -179,7 +183,7 @@ def run_case_study(
         _init_globals(stop, fractions, bar)
         try:
             for index, run in enumerate(specs):
-                result, wall, path = _worker(index, run, duration, dt, folder)
+                result, wall, path = _worker(index, run, duration, dt, folder, engine)
                 _collect(study, run, result, wall, path)
                 bar.done(index, wall, result.complete)
                 if not result.complete:
@@ -190,7 +194,7 @@ def run_case_study(
         finally:
             _init_globals(None, None, None)
     else:
-        _run_parallel(study, specs, workers, context, stop, fractions, bar, folder)
+        _run_parallel(study, specs, workers, context, stop, fractions, bar, folder, engine)
     bar.close()
     study.wall_time = time.perf_counter() - start
     return study
@@ -210,6 +214,7 @@ def _run_parallel(
     fractions: Any,
     bar: StudyProgressBar,
     folder: str | None,
+    engine: Engine,
 ) -> None:
     # The workers are started (on submit) with SIGINT ignored, so that they inherit it from
     # their first instruction: a Ctrl-C while a worker still imports fracpin (seconds on a
@@ -221,7 +226,7 @@ def _run_parallel(
             workers, mp_context=context, initializer=_init_worker, initargs=(stop, fractions)
         )
         futures: dict[Future[tuple[SimulationResult, float, str | None]], int] = {
-            pool.submit(_worker, i, run, study.duration, study.dt, folder): i
+            pool.submit(_worker, i, run, study.duration, study.dt, folder, engine): i
             for i, run in enumerate(specs)
         }
     finally:

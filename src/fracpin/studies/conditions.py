@@ -2,7 +2,9 @@ r"""The real-arm conditions of a run: plant, its friction and rotor inertia, sen
 
 :class:`Conditions` gathers what ``fracpin simulate`` sets with its plant and
 sensor options, under the same names (also the keys of experiment files):
-``plant`` (``"pinocchio"`` or ``"mujoco"``), ``plant_friction`` (viscous
+``plant`` (``"pinocchio"``, ``"compiled"`` — the same physics by fracpin's
+compiled ABA, :class:`~fracpin.simulation.pinocchio_plant.PinocchioPlant`'s
+``engine="compiled"`` — or ``"mujoco"``), ``plant_friction`` (viscous
 [N·m·s/rad], Coulomb [N·m]), ``plant_armature`` [kg·m²], ``plant_timestep``
 [s], ``noise`` (position [rad], velocity [rad/s] standard deviations),
 ``delay`` [samples], ``quantization`` [rad], ``velocity`` (``"measured"`` or
@@ -33,12 +35,13 @@ from ..errors import DimensionError
 from ..regressors.joint_terms import COULOMB_SMOOTHING
 from ..robots.robot import Robot
 from ..simulation.mujoco_plant import MujocoPlant
-from ..simulation.pinocchio_plant import PinocchioPlant
+from ..simulation.pinocchio_plant import Engine, PinocchioPlant
 from ..simulation.plant import joint_values
 from ..simulation.sensors import Sensor
 from ..types import PlantLike
 from ..validation import as_float, check_choice, check_count, positive_scalar
 from .experiment import Experiment, prepare
+from .experiment_file import PLANTS
 
 #: Longest plant step [s] by default (the control period is divided into equal steps).
 PLANT_TIMESTEP = 2e-4
@@ -65,7 +68,7 @@ class Conditions:
     coulomb_smoothing: float = field(default=COULOMB_SMOOTHING)
 
     def __post_init__(self) -> None:
-        check_choice(self.plant, ("pinocchio", "mujoco"), "plant")
+        check_choice(self.plant, PLANTS, "plant")
         check_choice(self.velocity, ("measured", "differentiated"), "velocity")
         for name in ("plant_friction", "noise"):
             pair = as_float(getattr(self, name), name)
@@ -124,10 +127,11 @@ class Conditions:
                 robot, timestep=self.timestep(dt), damping=self.viscous,
                 frictionloss=self.coulomb, armature=armature, torque_limits=limits,
             )  # fmt: skip
+        engine: Engine = "compiled" if self.plant == "compiled" else "pinocchio"
         return PinocchioPlant(
             robot, viscous=self.viscous, coulomb=self.coulomb, armature=armature,
             coulomb_smoothing=self.coulomb_smoothing, torque_limits=limits,
-            timestep=self.timestep(dt),
+            timestep=self.timestep(dt), engine=engine,
         )  # fmt: skip
 
     def _sensor_options(self, seed: int) -> dict[str, Any]:

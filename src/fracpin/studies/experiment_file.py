@@ -47,8 +47,12 @@ from typing import Any
 from ..errors import ExperimentFileError, ParameterError
 from ..regressors.joint_terms import ARMATURE_MODES, parse_friction
 
+#: The simulators a run can use (``plant``): Pinocchio's ABA, fracpin's compiled one, MuJoCo.
+PLANTS = ("pinocchio", "compiled", "mujoco")
+
 __all__ = [
     "OBJECTIVES",
+    "PLANTS",
     "TRAJECTORIES",
     "ExperimentConfig",
     "ExperimentFile",
@@ -185,8 +189,9 @@ class ExperimentConfig:
     plant: str = _key(
         "pinocchio",
         "choice",
-        "simulator: Pinocchio's ABA under RK4, or MuJoCo",
-        ("pinocchio", "mujoco"),
+        "simulator: Pinocchio's ABA under RK4, fracpin's compiled ABA (the same physics,"
+        " the whole loop compiled: several times faster), or MuJoCo",
+        PLANTS,
     )
     plant_friction: tuple[float, ...] = _key(
         (0.0, 0.0), "pair", "the plant's viscous [N·m·s/rad] and Coulomb [N·m] joint friction"
