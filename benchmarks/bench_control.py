@@ -321,11 +321,15 @@ def main() -> None:
         f" {regressors / total:.0%} of the update, the rest is Python glue around compiled"
         " kernels and the gain's factorisation"
     )
-    wall, cpu = paper_wall_time(0.2 if args.quick else 1.0)
-    print(
-        f"\npaper case (bank of 3, dt = {DT:g} s, plant included): {wall:.3f} s of wall time"
-        f" ({cpu:.3f} s of CPU time) per simulated second"
+    duration = 0.2 if args.quick else 1.0
+    print(f"\npaper case (bank of 3, dt = {DT:g} s, plant included), per simulated second:")
+    plants = (
+        (None, "the robot as plant (pin.aba, the loop in Python)"),
+        ("compiled", "PinocchioPlant(engine='compiled'): the loop compiled"),
     )
+    for engine, what in plants:
+        wall, cpu = paper_wall_time(duration, engine)
+        print(f"  {what:<55} {wall:.3f} s of wall time ({cpu:.3f} s of CPU time)")
 
 
 if __name__ == "__main__":
