@@ -119,7 +119,9 @@ def test_simulate_ctrl_c_during_setup_writes_nothing(tmp_path: Path) -> None:
 def test_reproduce_ctrl_c_writes_what_was_done(tmp_path: Path, processes: str) -> None:
     """Ctrl-C in `fracpin reproduce` (1 or 2 workers): 130, summary and runs marked incomplete."""
     out = tmp_path / "study"
-    argv = ["reproduce", "--out", str(out), "--duration", "20", "--processes", processes]
+    # pin.aba's plant: each run lasts seconds, so the signal falls inside one
+    argv = ["reproduce", "--out", str(out), "--duration", "20", "--processes", processes,
+            "--engine", "pinocchio"]  # fmt: skip
     process = start(argv, tmp_path)
     wait_for_line(process, "fracpin reproduce: 10 runs")
     time.sleep(5.0)
