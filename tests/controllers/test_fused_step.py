@@ -45,6 +45,19 @@ def _assert_same(a: fp.SimulationResult, b: fp.SimulationResult) -> None:
         np.testing.assert_array_equal(a.extras[key], value, err_msg=key)
 
 
+def _count_fused_steps(monkeypatch: pytest.MonkeyPatch) -> dict[str, int]:
+    """Count the fused steps from now on (in ``["n"]``)."""
+    calls = {"n": 0}
+    original = fused_step.FusedStep.__call__
+
+    def counted(self: Any, *args: Any) -> Any:
+        calls["n"] += 1
+        return original(self, *args)
+
+    monkeypatch.setattr(fused_step.FusedStep, "__call__", counted)
+    return calls
+
+
 @pytest.mark.parametrize("gain", ["least_squares", "constant"])
 @pytest.mark.parametrize("alphas", [[1.0, 0.7, 0.5], [0.7]])
 def test_fused_step_gives_the_staged_path_bit_for_bit(gain: str, alphas: list[float]) -> None:
@@ -59,14 +72,7 @@ def test_fused_step_runs_where_the_selector_neither_samples_nor_refreshes(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
     """With 2 ms sampling at dt = 0.2 ms, nine steps in ten are fused (the first two staged)."""
-    calls = {"n": 0}
-    original = fused_step.FusedStep.__call__
-
-    def counted(self: Any, *args: Any) -> Any:
-        calls["n"] += 1
-        return original(self, *args)
-
-    monkeypatch.setattr(fused_step.FusedStep, "__call__", counted)
+    calls = _count_fused_steps(monkeypatch)
     _run(_paper_controller("least_squares", [1.0, 0.5]), duration=0.1)
     steps = round(0.1 / DT) + 1
     assert calls["n"] == steps - (steps // 10 + 1) - 1
@@ -102,14 +108,7 @@ def test_what_the_fused_step_does_not_cover_takes_the_staged_path(
     options: dict[str, Any], monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """Per-joint columns, a delay or another integration: never fused, the run completes."""
-    calls = {"n": 0}
-    original = fused_step.FusedStep.__call__
-
-    def counted(self: Any, *args: Any) -> Any:
-        calls["n"] += 1
-        return original(self, *args)
-
-    monkeypatch.setattr(fused_step.FusedStep, "__call__", counted)
+    calls = _count_fused_steps(monkeypatch)
     robot, paper = fp.load_robot("planar_2link"), fp.paper
     ctrl = fp.CompositeAdaptiveController(
         robot, paper.LAMBDA, paper.KD, 1.0, paper.LAM_F, alphas=[1.0, 0.5], dt=DT, **options

@@ -7,32 +7,11 @@ import pinocchio as pin
 import pytest
 
 import fracpin as fp
+from _urdf_samples import SKEW_ARM
 from fracpin.regressors.momentum_kernel import describe, momentum_beta_kernel, work_array
 from fracpin.robots.chain import chain_robot
 
 ROBOTS = ["planar_2link", "planar_2link_vertical", "rrp_3dof", "panda", "ur5", "kinova"]
-
-#: Revolute, prismatic and continuous joints about axes that are not x, y or z.
-UNALIGNED_URDF = """<robot name="skew">
-  <link name="base"/>
-  <link name="a"><inertial><origin xyz="0.1 0.02 0.3" rpy="0.1 0.2 0.3"/><mass value="2"/>
-    <inertia ixx="0.2" ixy="0.01" ixz="0.02" iyy="0.25" iyz="0.03" izz="0.3"/></inertial></link>
-  <link name="b"><inertial><origin xyz="0.05 0.1 0.2" rpy="0.3 0.1 0.2"/><mass value="1.5"/>
-    <inertia ixx="0.05" ixy="0.002" ixz="0.001" iyy="0.07" iyz="0.004" izz="0.06"/>
-  </inertial></link>
-  <link name="c"><inertial><origin xyz="0.02 0.03 0.1" rpy="0 0.4 0"/><mass value="0.7"/>
-    <inertia ixx="0.02" ixy="0.001" ixz="0.0" iyy="0.025" iyz="0.002" izz="0.015"/>
-  </inertial></link>
-  <joint name="j1" type="revolute"><parent link="base"/><child link="a"/>
-    <origin xyz="0 0 0.2" rpy="0.2 0 0"/><axis xyz="0.6 0 0.8"/>
-    <limit lower="-3" upper="3" effort="10" velocity="5"/></joint>
-  <joint name="j2" type="prismatic"><parent link="a"/><child link="b"/>
-    <origin xyz="0.1 0.2 0.3" rpy="0 0.3 0.1"/><axis xyz="0 0.6 0.8"/>
-    <limit lower="-0.5" upper="0.5" effort="10" velocity="1"/></joint>
-  <joint name="j3" type="continuous"><parent link="b"/><child link="c"/>
-    <origin xyz="0.2 0 0.1" rpy="0.1 0.2 0.3"/><axis xyz="0.48 0.6 0.64"/>
-    <limit effort="10" velocity="5"/></joint>
-</robot>"""
 
 
 def reference(robot: fp.Robot, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -50,7 +29,7 @@ def test_compiled_pass_equals_pinocchio_per_body_path(robot: str) -> None:
     if robot == "chain_32":
         model = chain_robot(32)
     elif robot == "skew":
-        model = fp.Robot.from_urdf(UNALIGNED_URDF)
+        model = fp.Robot.from_urdf(SKEW_ARM)
     else:
         model = fp.load_robot(robot)
     static = describe(model.model)
@@ -71,7 +50,7 @@ def test_compiled_pass_equals_pinocchio_per_body_path(robot: str) -> None:
 
 def test_momentum_is_pinocchio_torque_regressor_at_zero_velocity() -> None:
     """The compiled momentum regressor equals computeJointTorqueRegressor(q, 0, v) w/o gravity."""
-    robot = fp.Robot.from_urdf(UNALIGNED_URDF)
+    robot = fp.Robot.from_urdf(SKEW_ARM)
     model = robot.model.copy()
     model.gravity = pin.Motion.Zero()
     data = model.createData()
@@ -86,7 +65,7 @@ def test_momentum_is_pinocchio_torque_regressor_at_zero_velocity() -> None:
 
 def test_beta_identity_holds_with_the_true_parameters() -> None:
     """Beta regressor times pi is C^T v - g with prismatic, continuous, unaligned joints."""
-    robot = fp.Robot.from_urdf(UNALIGNED_URDF)
+    robot = fp.Robot.from_urdf(SKEW_ARM)
     reg = fp.Regressor(robot)
     rng = np.random.default_rng(7)
     for _ in range(10):

@@ -7,6 +7,7 @@ import pinocchio as pin
 import pytest
 
 import fracpin as fp
+from _urdf_samples import SKEW_ARM
 from fracpin.regressors.momentum_kernel import describe
 from fracpin.regressors.slotine_li_kernel import slotine_li_kernel, slotine_li_work
 from fracpin.robots.chain import chain_robot
@@ -15,34 +16,11 @@ from fracpin.robots.chain import chain_robot
 ROBOTS = ["planar_2link", "planar_2link_vertical", "rrp_3dof", "ur5", "panda", "kinova"]
 
 
-#: Revolute, prismatic and continuous joints about unaligned axes, off-origin inertias.
-SKEW_URDF = """<robot name="skew">
-  <link name="base"/>
-  <link name="a"><inertial><origin xyz="0.1 0.05 0.2" rpy="0.2 0.1 0.3"/><mass value="1.8"/>
-    <inertia ixx="0.2" ixy="0.01" ixz="0.02" iyy="0.25" iyz="0.03" izz="0.3"/></inertial></link>
-  <link name="b"><inertial><origin xyz="0.05 -0.1 0.15" rpy="0.3 0.2 0.1"/><mass value="1.2"/>
-    <inertia ixx="0.05" ixy="0.002" ixz="0.001" iyy="0.07" iyz="0.004" izz="0.06"/>
-  </inertial></link>
-  <link name="c"><inertial><origin xyz="0.02 0.04 -0.1" rpy="0.4 0 0.2"/><mass value="0.6"/>
-    <inertia ixx="0.02" ixy="0.001" ixz="0.0" iyy="0.025" iyz="0.002" izz="0.015"/>
-  </inertial></link>
-  <joint name="j1" type="revolute"><parent link="base"/><child link="a"/>
-    <origin xyz="0.1 0 0.2" rpy="0.2 0.1 0"/><axis xyz="0.6 0 0.8"/>
-    <limit lower="-3" upper="3" effort="10" velocity="5"/></joint>
-  <joint name="j2" type="prismatic"><parent link="a"/><child link="b"/>
-    <origin xyz="0.1 0.2 0.3" rpy="0 0.3 0.1"/><axis xyz="0 0.8 0.6"/>
-    <limit lower="-0.5" upper="0.5" effort="10" velocity="1"/></joint>
-  <joint name="j3" type="continuous"><parent link="b"/><child link="c"/>
-    <origin xyz="0.2 0.1 0.1" rpy="0.1 0.2 0.3"/><axis xyz="0.64 0.6 0.48"/>
-    <limit effort="10" velocity="5"/></joint>
-</robot>"""
-
-
 def load(name: str) -> fp.Robot:
     if name == "chain_32":
         return chain_robot(32)
     if name == "skew":
-        return fp.Robot.from_urdf(SKEW_URDF)
+        return fp.Robot.from_urdf(SKEW_ARM)
     return fp.load_robot(name)
 
 

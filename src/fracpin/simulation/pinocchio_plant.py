@@ -149,15 +149,7 @@ class PinocchioPlant(RK4Plant):
         )  # fmt: skip
 
     def step(self, tau: ArrayLike, duration: float) -> FloatArray:
-        """Hold the torque ``tau`` [N·m] for ``duration`` [s]; return the torque applied.
-
-        Args:
-            tau: Commanded joint torque, shape ``(nv,)`` [N·m].
-            duration: Control period [s] (a whole number of ``timestep``).
-
-        Returns:
-            The torque the joints got: ``tau`` clipped at ``torque_limits`` [N·m].
-        """
+        """:meth:`RK4Plant.step`; with ``engine="compiled"``, every substep in one call."""
         if self.engine == "pinocchio":
             return super().step(tau, duration)
         period = self._period(duration)
