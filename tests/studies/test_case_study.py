@@ -80,17 +80,6 @@ def test_write_outputs(short_study, tmp_path):
     assert not [p for p in tmp_path.rglob("*.tmp")]
 
 
-def test_figures_drawn_in_two_processes_are_those_drawn_in_one(short_study, tmp_path):
-    """processes=2 shares the figures out: the same files, in the same order, the same PNGs."""
-    one = write_case_figures(short_study, tmp_path / "one")
-    two = write_case_figures(short_study, tmp_path / "two", processes=2)
-    assert [p.name for p in two] == [p.name for p in one]
-    assert all(p.exists() and p.parent == tmp_path / "two" for p in two)
-    for a, b in zip(one, two, strict=True):
-        if a.suffix == ".png":
-            assert a.read_bytes() == b.read_bytes()
-
-
 def test_figure_content(short_study):
     """Figure 1 has one panel per gain, each run drawn and θ1* dashed."""
     fig = make_figure(short_study, "figure1_theta1")

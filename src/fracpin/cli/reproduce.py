@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import functools
-import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -115,11 +113,8 @@ def run(args: argparse.Namespace) -> int:
             "fracpin reproduce: interrupted; writing what was done (marked incomplete)...",
             file=sys.stderr,
         )
-    # the figures on the study's cores too
-    cores = args.processes or min(2, os.cpu_count() or 1)
-    figures = functools.partial(write_case_figures, processes=cores)
     written = study.write(
-        out, save_runs=not args.no_runs, figures=None if args.no_figures else figures
+        out, save_runs=not args.no_runs, figures=None if args.no_figures else write_case_figures
     )
     say("")
     say(study.summary_markdown())

@@ -13,8 +13,6 @@ Example:
 
 from __future__ import annotations
 
-from concurrent.futures import ProcessPoolExecutor
-from multiprocessing import get_context
 from pathlib import Path
 
 from matplotlib.figure import Figure
@@ -68,31 +66,10 @@ def case_figures(study: CaseStudy) -> dict[str, Figure]:
     return {stem: make_figure(study, stem) for stem in figure_stems(study)}
 
 
-def write_case_figures(study: CaseStudy, folder: Path, processes: int = 1) -> list[Path]:
-    """Draw and save every figure as PNG and SVG in ``folder``; return the files written.
-
-    Args:
-        study: The runs.
-        folder: Where the files go.
-        processes: With more than one, the figures are shared out between this
-            process and ``processes - 1`` spawned ones (matplotlib draws on one
-            core: the eight figures of ``fracpin reproduce`` take ~8 s alone).
-
-    Returns:
-        The files, in the order of :func:`figure_stems`.
-    """
-    stems = figure_stems(study)
-    if processes <= 1 or len(stems) < 2:
-        return _draw(study, stems, folder)
-    shares = [stems[k::processes] for k in range(processes)]
-    with ProcessPoolExecutor(processes - 1, mp_context=get_context("spawn")) as pool:
-        futures = [pool.submit(_draw, study, share, folder) for share in shares[1:]]
-        drawn = {path.name: path for path in _draw(study, shares[0], folder)}
-        for future in futures:
-            drawn.update({path.name: path for path in future.result()})
-    return [drawn[f"{stem}.{fmt}"] for stem in stems for fmt in ("png", "svg")]
-
-
-def _draw(study: CaseStudy, stems: list[str], folder: Path) -> list[Path]:
-    """Draw and save the figures ``stems`` (PNG and SVG each)."""
-    return [path for stem in stems for path in save_figure(make_figure(study, stem), folder / stem)]
+def write_case_figures(study: CaseStudy, folder: Path) -> list[Path]:
+    """Draw and save every figure as PNG and SVG in ``folder``; return the files written."""
+    return [
+        path
+        for stem in figure_stems(study)
+        for path in save_figure(make_figure(study, stem), folder / stem)
+    ]
