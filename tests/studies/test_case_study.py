@@ -107,6 +107,29 @@ def test_parallel_equals_sequential(short_study, tmp_path):
     assert parallel.saved == {key: tmp_path / f"{key}.npz" for key in parallel.results}
 
 
+def test_a_ctrl_c_while_a_finished_run_is_saved_loses_nothing(monkeypatch, tmp_path):
+    """Ctrl-C during the save of a complete run: the study keeps it and write() saves it."""
+    original = SimulationResult.save
+    calls = {"n": 0}
+
+    def interrupted_save(self, path):
+        calls["n"] += 1
+        if calls["n"] == 1:
+            raise KeyboardInterrupt
+        return original(self, path)
+
+    monkeypatch.setattr(SimulationResult, "save", interrupted_save)
+    runs = tmp_path / "runs"
+    study = run_case_study(duration=0.05, dt=DT, runs=TWO, processes=1, progress=False,
+                           save_dir=runs)  # fmt: skip
+    assert study.interrupted
+    assert list(study.results) == ["alpha1_constant"]
+    assert study.results["alpha1_constant"].complete
+    study.write(tmp_path)
+    again = SimulationResult.load(runs / "alpha1_constant.npz")
+    np.testing.assert_array_equal(again.theta, study.results["alpha1_constant"].theta)
+
+
 def test_interrupt_sequential_returns_partial(monkeypatch, tmp_path):
     """Ctrl-C during a run stops the study; the partial run is kept, marked incomplete."""
 

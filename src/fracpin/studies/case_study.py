@@ -183,13 +183,15 @@ def run_case_study(
         _init_globals(stop, fractions, bar)
         try:
             for index, run in enumerate(specs):
-                result, wall, path = _worker(index, run, duration, dt, folder, engine)
-                _collect(study, run, result, wall, path)
+                result, wall, _ = _worker(index, run, duration, dt, None, engine)
+                _collect(study, run, result, wall, None)  # kept before it is saved
                 bar.done(index, wall, result.complete)
+                if folder is not None:  # a Ctrl-C while saving: CaseStudy.write saves it
+                    study.saved[run.key] = result.save(Path(folder) / f"{run.key}.npz")
                 if not result.complete:
                     study.interrupted = True
                     break
-        except KeyboardInterrupt:  # outside a simulation (setting up a run)
+        except KeyboardInterrupt:  # outside a simulation (setting up or saving a run)
             study.interrupted = True
         finally:
             _init_globals(None, None, None)
