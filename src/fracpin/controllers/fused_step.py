@@ -42,31 +42,32 @@ from .tracking import TrackingState, feedback_torque
 DONE, NOT_SPD, NOT_FINITE = 0, 1, 2
 
 _SIGNATURE = (
-    "i8(f8[:, ::1], f8[:], f8[:], f8[:, :, :], f8[:, ::1],"  # momentum and beta
-    " i8[::1], f8[:, ::1], f8, f8[:, ::1], f8[:, ::1], f8[:], f8[::1], f8[::1],"  # filter input
-    " f8[::1], f8[:, ::1], f8[:, ::1], f8[::1], b1, f8[:, ::1],"  # bank
-    " f8[::1], f8[:, ::1], f8[:, ::1], i8,"  # prefilter, order
-    " b1, f8[:, ::1], f8[:, ::1], f8[:, ::1], b1, f8[:], f8[:], f8, f8[:, ::1], f8[:, :, ::1],"
-    " f8[::1], f8[::1],"  # gain
-    " f8[:, :], f8[:, ::1], f8[:], f8[:], f8[::1], f8[::1])"  # torque
-)
+    "i8(f8[:], f8[:], f8[:], i8, f8[:], f8[:], f8[:, :], f8[:], f8[:], f8[::1], f8[::1],"
+    " f8[:, ::1], f8[::1],"  # this step's
+    " f8[:, ::1], f8[:, :, :], f8[:, ::1], i8[::1], f8[:, ::1], f8, f8[:, ::1], f8[:, ::1],"
+    " f8[::1], f8[::1], f8[::1], f8[:, ::1], f8[:, ::1], f8[::1], b1, f8[:, ::1], f8[::1],"
+    " f8[:, ::1], f8[:, ::1],"  # FusedStep.filter_arrays()
+    " b1, f8[:, ::1], f8[:, ::1], f8[:, ::1], b1, f8, f8[:, :, ::1], f8[:, ::1], f8[::1])"
+)  # FusedStep.gain_arrays()
 
 
 @numba.njit(cache=True, nogil=True)
 def filter_step(
-    static: FloatArray, q: FloatArray, v: FloatArray, pair: FloatArray, kinematics: FloatArray,
-    columns: np.ndarray, projection: FloatArray, inv_dt: float, last: FloatArray,
-    u: FloatArray, tau_held: FloatArray, armature: FloatArray, previous_v: FloatArray,
-    poles: FloatArray, weights: FloatArray, modes: FloatArray, held: FloatArray, foh: bool,
-    output: FloatArray,
-    prefilter: FloatArray, prefilter_state: FloatArray, prefilter_inputs: FloatArray,
+    q: FloatArray, v: FloatArray, tau_held: FloatArray,
+    static: FloatArray, pair: FloatArray, kinematics: FloatArray, columns: np.ndarray,
+    projection: FloatArray, inv_dt: float, last: FloatArray, u: FloatArray,
+    armature: FloatArray, previous_v: FloatArray, poles: FloatArray, weights: FloatArray,
+    modes: FloatArray, held: FloatArray, foh: bool, output: FloatArray, prefilter: FloatArray,
+    prefilter_state: FloatArray, prefilter_inputs: FloatArray,
 ) -> None:  # fmt: skip
     """The filtered regressor's steady-state step: ``output`` holds every order's ``(W, y)``.
 
     :meth:`~fracpin.regressors.filtered.FilteredRegressor.update_trusted`'s
-    arithmetic on its arrays (``columns`` empty for a projection matrix;
-    ``armature``, the known rotor inertias, empty for none; ``prefilter``
-    ``(pole, b0, b1)`` or empty).
+    arithmetic on its arrays, for the state ``(q, v)`` and the torque held
+    over the period that ended at it; the other arguments are
+    :meth:`FusedStep.filter_arrays` (``columns`` empty for a projection
+    matrix; ``armature``, the known rotor inertias, empty for none;
+    ``prefilter`` ``(pole, b0, b1)`` or empty).
     """
     nv, dim = last.shape
     momentum_beta_kernel(static, q, v, pair, kinematics)
@@ -92,14 +93,20 @@ def filter_step(
 
 @numba.njit(cache=True, nogil=True)
 def adapt_step(
-    output: FloatArray, index: int,
-    least_squares: bool, P_inv: FloatArray, P_next: FloatArray, gamma: FloatArray,
-    diagonal: bool, theta: FloatArray, Yts: FloatArray, dt: float, work: FloatArray,
-    midpoint: FloatArray, theta_next: FloatArray, residual: FloatArray,
-    Y: FloatArray, KD: FloatArray, s: FloatArray, a_r: FloatArray, known_armature: FloatArray,
+    index: int, theta: FloatArray, Yts: FloatArray, Y: FloatArray, s: FloatArray,
+    a_r: FloatArray, theta_next: FloatArray, residual: FloatArray, work: FloatArray,
     tau: FloatArray,
+    output: FloatArray, least_squares: bool, P_inv: FloatArray, P_next: FloatArray,
+    gamma: FloatArray, diagonal: bool, dt: float, midpoint: FloatArray, KD: FloatArray,
+    known_armature: FloatArray,
 ) -> int:  # fmt: skip
-    """Order ``index``'s midpoint adaptation step, then the torque; see :func:`composite_step`."""
+    r"""Order ``index``'s midpoint adaptation step, then the torque; see :func:`composite_step`.
+
+    The first ten arguments are this step's (the estimate, :math:`Y^Ts`,
+    the Slotine–Li regressor, the surface's ``s`` and :math:`\ddot q_r`,
+    where the new estimate, the residual and the torque go, the gain's
+    scratch), then the filter bank's ``output`` and :meth:`FusedStep.gain_arrays`.
+    """
     nv, dim = Y.shape
     bank = output.reshape(output.shape[0], nv, dim + 1)
     W = bank[index, :, :dim]
@@ -119,23 +126,21 @@ def adapt_step(
 
 @numba.njit(_SIGNATURE, cache=True, nogil=True)
 def composite_step(
-    static: FloatArray, q: FloatArray, v: FloatArray, pair: FloatArray, kinematics: FloatArray,
-    columns: np.ndarray, projection: FloatArray, inv_dt: float, last: FloatArray,
-    u: FloatArray, tau_held: FloatArray, armature: FloatArray, previous_v: FloatArray,
-    poles: FloatArray, weights: FloatArray, modes: FloatArray, held: FloatArray, foh: bool,
-    output: FloatArray,
-    prefilter: FloatArray, prefilter_state: FloatArray, prefilter_inputs: FloatArray,
-    index: int,
+    q: FloatArray, v: FloatArray, tau_held: FloatArray, index: int, theta: FloatArray,
+    Yts: FloatArray, Y: FloatArray, s: FloatArray, a_r: FloatArray, theta_next: FloatArray,
+    residual: FloatArray, work: FloatArray, tau: FloatArray,
+    static: FloatArray, pair: FloatArray, kinematics: FloatArray, columns: np.ndarray,
+    projection: FloatArray, inv_dt: float, last: FloatArray, u: FloatArray,
+    armature: FloatArray, previous_v: FloatArray, poles: FloatArray, weights: FloatArray,
+    modes: FloatArray, held: FloatArray, foh: bool, output: FloatArray, prefilter: FloatArray,
+    prefilter_state: FloatArray, prefilter_inputs: FloatArray,
     least_squares: bool, P_inv: FloatArray, P_next: FloatArray, gamma: FloatArray,
-    diagonal: bool, theta: FloatArray, Yts: FloatArray, dt: float, work: FloatArray,
-    midpoint: FloatArray, theta_next: FloatArray, residual: FloatArray,
-    Y: FloatArray, KD: FloatArray, s: FloatArray, a_r: FloatArray, known_armature: FloatArray,
-    tau: FloatArray,
+    diagonal: bool, dt: float, midpoint: FloatArray, KD: FloatArray, known_armature: FloatArray,
 ) -> int:  # fmt: skip
     """One steady-state step: :func:`filter_step`, then :func:`adapt_step` with order ``index``.
 
-    The arguments are the arrays of the staged path's objects (see
-    :class:`FusedStep`).
+    This step's arrays first, then :meth:`FusedStep.filter_arrays` and
+    :meth:`FusedStep.gain_arrays` (the objects' own arrays).
 
     Returns:
         :data:`DONE`; :data:`NOT_SPD` (the least-squares information matrix
@@ -144,13 +149,13 @@ def composite_step(
         torque or the estimate is not finite).
     """
     filter_step(
-        static, q, v, pair, kinematics, columns, projection, inv_dt, last, u, tau_held,
+        q, v, tau_held, static, pair, kinematics, columns, projection, inv_dt, last, u,
         armature, previous_v, poles, weights, modes, held, foh, output, prefilter,
         prefilter_state, prefilter_inputs,
     )  # fmt: skip
     return adapt_step(
-        output, index, least_squares, P_inv, P_next, gamma, diagonal, theta, Yts, dt, work,
-        midpoint, theta_next, residual, Y, KD, s, a_r, known_armature, tau,
+        index, theta, Yts, Y, s, a_r, theta_next, residual, work, tau, output, least_squares,
+        P_inv, P_next, gamma, diagonal, dt, midpoint, KD, known_armature,
     )  # fmt: skip
 
 
@@ -213,12 +218,43 @@ class FusedStep:
             and ctrl.history.paired() is not None
         )
 
-    def prefilter_arrays(self) -> tuple[FloatArray, FloatArray]:
-        """The prefilter's state and previous inputs (empty without a prefilter)."""
-        prefilter = self.controller.filtered.prefilter
-        if prefilter is None or prefilter._state is None or prefilter._inputs is None:
-            return self._empty, self._empty
-        return prefilter._state, prefilter._inputs
+    def filter_arrays(self) -> tuple[Any, ...]:
+        """:func:`filter_step`'s arrays after this step's ``(q, v, tau_held)``: the objects' own.
+
+        Read anew at every step: some of these arrays are replaced between steps.
+        """
+        filtered, engine = self.controller.filtered, self._engine
+        regressor, prefilter = filtered.regressor, filtered.prefilter
+        state, inputs = self._empty, self._empty
+        if prefilter is not None and prefilter._state is not None and prefilter._inputs is not None:
+            state, inputs = prefilter._state, prefilter._inputs
+        return (
+            regressor._static, regressor._pair, regressor._work, self._columns, self._projection,
+            1.0 / filtered.dt, filtered._last, filtered._input, self._armature,
+            filtered._previous_v, engine._poles, engine._out, engine._state, engine._held,
+            engine.foh, filtered._output, self._prefilter, state, inputs,
+        )  # fmt: skip
+
+    def gain_arrays(self) -> tuple[Any, ...]:
+        """:func:`adapt_step`'s gain arrays (after the bank's ``output``): the gain's own.
+
+        Read anew at every step (``P^-1`` and its spare trade places).
+        """
+        ctrl = self.controller
+        gain = ctrl.adaptation
+        return (
+            gain.kind == "least_squares", gain.P_inv, gain._spare, gain._gamma_kernel,
+            gain._Gamma_diag is not None, gain.dt, gain._midpoint.data, ctrl._KD,
+            ctrl._armature_or_none,
+        )  # fmt: skip
+
+    def scratch(self) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``(theta_next, work, residual)`` of the coming midpoint step (the gain's buffers)."""
+        ctrl = self.controller
+        theta_next, work, residual = ctrl.adaptation.midpoint_buffers(ctrl.nv)
+        if ctrl.adaptation.kind != "least_squares":
+            residual = self._no_residual  # the constant gain's kernel writes none
+        return theta_next, work, residual
 
     def __call__(self, ref: TrackingState, Y: FloatArray, Yts: FloatArray, t: float) -> FloatArray:
         """Run the step; return the torque [N m] (the controller's estimate is advanced).
@@ -227,30 +263,19 @@ class FusedStep:
             SimulationDiverged: The torque or the estimate is not finite.
         """
         ctrl = self.controller
-        filtered, gain, engine = ctrl.filtered, ctrl.adaptation, self._engine
-        regressor = filtered.regressor
+        gain = ctrl.adaptation
         index = ctrl.selector.skip()
-        theta_next, work, residual = gain.midpoint_buffers(ctrl.nv)
-        least_squares = gain.kind == "least_squares"
-        if not least_squares:
-            residual = self._no_residual
+        theta_next, work, residual = self.scratch()
         tau = np.empty(ctrl.nv)
         status = composite_step(
-            regressor._static, ref.q, ref.v, regressor._pair, regressor._work,
-            self._columns, self._projection, 1.0 / filtered.dt, filtered._last,
-            filtered._input, ctrl.history.paired(), self._armature, filtered._previous_v,
-            engine._poles, engine._out, engine._state, engine._held, engine.foh,
-            filtered._output, self._prefilter, *self.prefilter_arrays(), index,
-            least_squares, gain.P_inv, gain._spare, gain._gamma_kernel,
-            gain._Gamma_diag is not None, ctrl._theta, Yts, gain.dt, work,
-            gain._midpoint.data, theta_next, residual,
-            Y, ctrl._KD, ref.s, ref.a_r, ctrl._armature_or_none, tau,
+            ref.q, ref.v, ctrl.history.paired(), index, ctrl._theta, Yts, Y, ref.s, ref.a_r,
+            theta_next, residual, work, tau, *self.filter_arrays(), *self.gain_arrays(),
         )  # fmt: skip
-        engine.tick()
+        self._engine.tick()
         if status == NOT_SPD:  # the staged path's numpy solve on the same averages
             ctrl._theta = gain.midpoint_fallback(ctrl._theta, (ctrl.nv, ctrl.dim))
             return ctrl.torque(Y, ref, t)
-        if least_squares:
+        if gain.kind == "least_squares":
             gain.accept_midpoint()
         ctrl._theta = theta_next
         if status == NOT_FINITE:

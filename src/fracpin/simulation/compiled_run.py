@@ -53,10 +53,10 @@ class CompiledRun:
         self.dt = dt
         self.speed2 = speed2
         ctrl, fused = controller, controller._fused
-        lam, static = ctrl.surface._diagonal, ctrl.regressor._static
-        if lam is None or static is None:  # FusedStep.available says they are there
-            raise ValueError("a compiled run needs the compiled surface and regressors")
-        self._lam, self._static = lam, static
+        lam = ctrl.surface._diagonal
+        if lam is None:  # FusedStep.available says it is there (a diagonal gain)
+            raise ValueError("a compiled run needs the compiled sliding surface")
+        self._lam = lam
         self._rows = np.empty((7, ctrl.nv))
         self._Y = np.empty((ctrl.nv, ctrl.dim))
         self._Yts = np.empty(ctrl.dim)
@@ -67,7 +67,7 @@ class CompiledRun:
         selector = ctrl.selector
         self._noise = len(self._alphas) > 1 and selector.criterion == "noise"
         self._recorder = recorder
-        self._columns_out: tuple[FloatArray, ...] = ()
+        self._columns_out: tuple[Any, ...] = ()
         self._records = (recorder.q, recorder.v, recorder.q_d, recorder.v_d, recorder.tau)
         self._theta_rec = recorder.theta
         self._tau_cmd = np.zeros((0, 0)) if recorder.tau_cmd is None else recorder.tau_cmd
@@ -100,10 +100,8 @@ class CompiledRun:
         """Run steps from ``k`` (before ``k_end``); return the first step not done and why."""
         ctrl, fused = self.controller, self._fused
         # the objects' own arrays, which build() and ready() checked are there
-        filtered: Any = ctrl.filtered
-        gain: Any = ctrl.adaptation
-        selector = ctrl.selector
-        engine, regressor = fused._engine, filtered.regressor
+        selector, engine = ctrl.selector, fused._engine
+        regressor = ctrl.filtered.regressor
         table, work, stages, q, v, h, substeps = self.plant.kernel_arrays(self.dt)
         if not self._columns_out:  # the recorder's diagnostics exist after the first step
             self._columns_out = self._diagnostic_columns()
@@ -112,29 +110,18 @@ class CompiledRun:
              engine._phase, engine._period], dtype=np.int64,
         )  # fmt: skip
         index = selector.index
-        _, gain_work, residual = gain.midpoint_buffers(ctrl.nv)
-        if residual.size == 0:
-            residual = np.zeros(0)
+        _, gain_work, residual = fused.scratch()
         theta = ctrl._theta.copy()
         held_torque = np.array(ctrl.history.paired(), dtype=float)
         done, stop = run_steps(
-            k, k_end, counters, t_rec, chunk[0], chunk[1], chunk[2], row0,
-            self._lam, self._rows,
-            self._static, regressor._slotine_li, regressor._slotine_li_work,
-            fused._columns, fused._projection, self._Y, self._Yts,
-            regressor._pair, regressor._work, fused._columns, fused._projection,
-            1.0 / filtered.dt, filtered._last, filtered._input, held_torque, fused._armature,
-            filtered._previous_v, engine._poles, engine._out, engine._state, engine._held,
-            engine.foh, filtered._output, fused._prefilter, *fused.prefilter_arrays(),
-            gain.kind == "least_squares", gain.P_inv, gain._spare,
-            gain._gamma_kernel, gain._Gamma_diag is not None,
-            theta, self._theta_next, gain.dt, gain_work,
-            gain._midpoint.data, residual, ctrl._KD, ctrl._armature_or_none,
-            self._theta_true, np.ascontiguousarray(selector.pe, dtype=float),
-            self._alphas[index], selector.Q, selector.residual, selector._decay,
-            selector._stride * selector.dt, self._noise, self._limits, table, work, stages, q, v,
-            h, substeps,
-            self.speed2, *self._records, self._theta_rec, self._tau_cmd, *self._columns_out,
+            k, k_end, counters, t_rec, chunk[0], chunk[1], chunk[2], row0, self._lam,
+            self._rows, regressor._slotine_li, regressor._slotine_li_work, self._Y, self._Yts,
+            held_torque, theta, self._theta_next, residual, gain_work, self._theta_true,
+            np.ascontiguousarray(selector.pe, dtype=float), self._alphas[index], selector.Q,
+            selector.residual, selector._decay, selector._stride * selector.dt, self._noise,
+            self._limits, table, work, stages, q, v, h, substeps, self.speed2, *self._records,
+            self._theta_rec, self._tau_cmd, *self._columns_out, *fused.filter_arrays(),
+            *fused.gain_arrays(),
         )  # fmt: skip
         selector._count = int(counters[0])
         engine._phase = int(counters[4])
@@ -144,7 +131,7 @@ class CompiledRun:
             self._diagnostics(done - 1, index, theta)
         return int(done), int(stop)
 
-    def _diagnostic_columns(self) -> tuple[FloatArray, ...]:
+    def _diagnostic_columns(self) -> tuple[Any, ...]:
         """The recorder's columns of the controller's diagnostics (empty: not recorded)."""
         diag = self._recorder.diag
         empty1, empty2 = np.zeros(0), np.zeros((0, 0))

@@ -152,18 +152,9 @@ def _sample(
 def run_steps(
     k0: int, k_end: int, counters: np.ndarray, t_rec: FloatArray,
     q_d_rows: FloatArray, v_d_rows: FloatArray, a_d_rows: FloatArray, row0: int,
-    lam: FloatArray, rows: FloatArray,
-    static: FloatArray, sl_std: FloatArray, sl_work: FloatArray, columns: np.ndarray,
-    projection: FloatArray, Y: FloatArray, Yts: FloatArray,
-    pair: FloatArray, kinematics: FloatArray, filter_columns: np.ndarray,
-    filter_projection: FloatArray, inv_dt: float, last: FloatArray, u: FloatArray,
-    held_torque: FloatArray, armature: FloatArray, previous_v: FloatArray,
-    poles: FloatArray, weights: FloatArray, modes: FloatArray, held: FloatArray, foh: bool,
-    output: FloatArray, prefilter: FloatArray, prefilter_state: FloatArray,
-    prefilter_inputs: FloatArray,
-    least_squares: bool, P_inv: FloatArray, P_next: FloatArray, gamma: FloatArray,
-    diagonal: bool, theta: FloatArray, theta_next: FloatArray, dt: float, work: FloatArray,
-    midpoint: FloatArray, residual: FloatArray, KD: FloatArray, known_armature: FloatArray,
+    lam: FloatArray, rows: FloatArray, sl_std: FloatArray, sl_work: FloatArray,
+    Y: FloatArray, Yts: FloatArray, held_torque: FloatArray, theta: FloatArray,
+    theta_next: FloatArray, residual: FloatArray, work: FloatArray,
     theta_true: FloatArray, pe: FloatArray, alpha: float, Q: FloatArray,
     excitation_residual: FloatArray, decay: float, weight: float, noise: bool,
     limits: FloatArray, table: FloatArray, plant_work: FloatArray, stages: FloatArray,
@@ -172,6 +163,13 @@ def run_steps(
     tau_rec: FloatArray, theta_rec: FloatArray, tau_cmd: FloatArray, s_col: FloatArray,
     e_i_col: FloatArray, pe_col: FloatArray, alpha_col: FloatArray, index_col: FloatArray,
     error_col: FloatArray, V_col: FloatArray,
+    static: FloatArray, pair: FloatArray, kinematics: FloatArray, columns: np.ndarray,
+    projection: FloatArray, inv_dt: float, last: FloatArray, u: FloatArray,
+    armature: FloatArray, previous_v: FloatArray, poles: FloatArray, weights: FloatArray,
+    modes: FloatArray, held: FloatArray, foh: bool, output: FloatArray, prefilter: FloatArray,
+    prefilter_state: FloatArray, prefilter_inputs: FloatArray,
+    least_squares: bool, P_inv: FloatArray, P_next: FloatArray, gamma: FloatArray,
+    diagonal: bool, dt: float, midpoint: FloatArray, KD: FloatArray, known_armature: FloatArray,
 ) -> tuple[int, int]:  # fmt: skip
     """Run steps ``k0, k0 + 1, ...`` up to ``k_end`` (excluded) while nothing needs Python.
 
@@ -183,8 +181,12 @@ def run_steps(
     and whether it weighs the residuals;
     ``theta`` the estimate (updated), ``held_torque`` the torque applied over
     the last period (updated), ``q`` and ``v`` the plant's state (updated).
-    The other arrays are those of the ordinary loop's objects and of the
-    recorder (empty: not recorded).
+    The arguments after ``V_col`` are
+    :meth:`~fracpin.controllers.fused_step.FusedStep.filter_arrays` and
+    :meth:`~fracpin.controllers.fused_step.FusedStep.gain_arrays` (the
+    controller's objects' arrays; the Slotine–Li regressor is projected with the
+    filtered regressor's ``columns`` or ``projection``, the same parametrization);
+    the columns of the recorder are empty where not recorded.
 
     Returns:
         ``(k, stop)``: the first step not done, and why — ``0`` (``k_end``
@@ -218,15 +220,15 @@ def run_steps(
                 total += Y[i, a] * s[i]
             Yts[a] = total
         filter_step(
-            static, q, v, pair, kinematics, filter_columns, filter_projection, inv_dt, last,
-            u, held_torque, armature, previous_v, poles, weights, modes, held, foh, output,
-            prefilter, prefilter_state, prefilter_inputs,
+            q, v, held_torque, static, pair, kinematics, columns, projection, inv_dt, last, u,
+            armature, previous_v, poles, weights, modes, held, foh, output, prefilter,
+            prefilter_state, prefilter_inputs,
         )  # fmt: skip
         if count % stride == 0:
             _sample(output, nv, dim, theta, Q, excitation_residual, decay, weight, noise)
         status = adapt_step(
-            output, index, least_squares, P_inv, P_next, gamma, diagonal, theta, Yts, dt, work,
-            midpoint, theta_next, residual, Y, KD, s, a_r, known_armature, tau,
+            index, theta, Yts, Y, s, a_r, theta_next, residual, work, tau, output,
+            least_squares, P_inv, P_next, gamma, diagonal, dt, midpoint, KD, known_armature,
         )  # fmt: skip
         count += 1
         phase += 1
