@@ -202,3 +202,27 @@ def test_the_ordinary_loop_runs_what_the_compiled_one_does_not_cover(
     result = _simulate(_paper(), True, 0.02, monkeypatch, **options)
     assert result.complete
     assert calls["n"] == 0
+
+
+class _FortranCosine(fp.trajectories.Cosine):
+    """A raised cosine whose batch rows come back Fortran-ordered (strided rows)."""
+
+    def evaluate(self, t: np.ndarray) -> Any:
+        """The cosine's rows, as Fortran-ordered copies."""
+        return tuple(np.asfortranarray(a) for a in super().evaluate(t))
+
+
+def test_strided_trajectory_rows_run_in_the_same_compiled_kernel(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Rows of another memory layout are made contiguous: the same kernel, the same run."""
+    paper = fp.paper
+    strided = _FortranCosine(paper.TRAJECTORY_AMPLITUDE, paper.TRAJECTORY_FREQUENCY)
+    plain = fp.trajectories.Cosine(paper.TRAJECTORY_AMPLITUDE, paper.TRAJECTORY_FREQUENCY)
+    assert not strided(np.linspace(0.0, 1.0, 4))[0].flags.c_contiguous
+    _simulate(_paper(), True, 0.02, monkeypatch, trajectory=plain)  # compiled once at most
+    before = len(compiled_run.run_steps.signatures)
+    fast = _simulate(_paper(), True, 0.05, monkeypatch, trajectory=strided)
+    reference = _simulate(_paper(), False, 0.05, monkeypatch, trajectory=plain)
+    _assert_close(fast, reference)
+    assert len(compiled_run.run_steps.signatures) == before

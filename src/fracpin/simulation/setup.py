@@ -250,13 +250,14 @@ def trajectory_chunk(
         setup: The run's validated arguments (sizes).
 
     Returns:
-        ``(q_d, v_d, a_d)`` of shapes ``(n, nq)``, ``(n, nv)``, ``(n, nv)``.
+        ``(q_d, v_d, a_d)`` of shapes ``(n, nq)``, ``(n, nv)``, ``(n, nv)``, C-contiguous.
 
     Raises:
         TrajectoryError: A shape is wrong or a sample is non-finite.
     """
     out = trajectory(times)  # type: ignore[arg-type]
-    arrays = tuple(np.asarray(a, dtype=float) for a in out)
+    # C-contiguous whatever the trajectory returns: one type for the compiled run's kernel
+    arrays = tuple(np.ascontiguousarray(a, dtype=float) for a in out)
     n = len(times)
     for name, array, size in zip(
         ("q_d", "v_d", "a_d"), arrays, (setup.nq, setup.nv, setup.nv), strict=True
