@@ -8,19 +8,23 @@ made only of fracpin's own compiled parts — the composite controller on
 joints of the compiled description, fracpin's compiled plant
 (``PinocchioPlant(..., engine="compiled")``), no sensor, an analytic
 trajectory — :class:`CompiledRun` runs the steps where nothing but
-arithmetic happens in one call of :func:`run_steps`: the compiled sliding
-surface, Slotine–Li regressor, :func:`~fracpin.controllers.fused_step.composite_step`
-(filters, adaptation, torque), the diagnostics, the saturation, the plant's
-RK4 steps and the recording of the rows. It stops before any step that
-needs Python — the order selector's sampling and refresh, the progress bar,
-a non-finite surface — and :func:`~fracpin.simulate` runs that one as
-usual, so every check, error and message is the ordinary loop's.
+arithmetic happens in one call of
+:func:`~fracpin.simulation.run_kernel.run_steps`: the compiled sliding
+surface, Slotine–Li regressor, filters
+(:func:`~fracpin.controllers.fused_step.filter_step`), the order selector's
+sampling, the adaptation step and the torque
+(:func:`~fracpin.controllers.fused_step.adapt_step`), the diagnostics, the
+saturation, the plant's RK4 steps and the recording of the rows. It stops
+before any step that needs Python — the order selector's refresh (its
+eigenvalues and choice, one step in a hundred), a progress-bar update, a
+non-finite surface — and :func:`~fracpin.simulate` runs that one as usual,
+so every check, error and message is the ordinary loop's.
 
 The kernels are those of the ordinary loop, in the same order; the sums of
-the projections :math:`Y^Ts`, :math:`W\hat\theta - y` and of the ``V``
-diagnostic run in index order where numpy may group them otherwise, so a
-run agrees with the ordinary loop's to rounding (tests: 1e-10 relative
-over a run).
+the projections (:math:`Y^Ts`, :math:`Y_{std}E`, the selector's
+:math:`W^TW`, :math:`W\hat\theta - y`, ``V``) run in index order where
+numpy may group them otherwise, so a run agrees with the ordinary loop's to
+rounding (tests: 1e-10 relative over a run).
 """
 
 from __future__ import annotations
@@ -37,7 +41,7 @@ from .setup import SimulationSetup
 
 
 class CompiledRun:
-    """Runs the arithmetic-only stretches of a loop in :func:`run_steps`.
+    """Runs the arithmetic-only stretches of a loop in :func:`~.run_kernel.run_steps`.
 
     Built by :meth:`build` for a loop it covers; holds only the loop's
     constants: the state stays in the controller's, the plant's and the
