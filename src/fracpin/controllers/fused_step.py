@@ -203,7 +203,6 @@ class FusedStep:
             else np.array([prefilter.pole, prefilter.b0, prefilter.b1])
         )
         self._empty = np.zeros((0, 0))
-        self._no_residual = np.zeros(0)  # the constant gain's (the kernels write none)
 
     def ready(self) -> bool:
         """Whether the coming step can be fused (filters and adaptation under way, no sampling)."""
@@ -248,14 +247,6 @@ class FusedStep:
             ctrl._armature_or_none,
         )  # fmt: skip
 
-    def scratch(self) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """``(theta_next, work, residual)`` of the coming midpoint step (the gain's buffers)."""
-        ctrl = self.controller
-        theta_next, work, residual = ctrl.adaptation.midpoint_buffers(ctrl.nv)
-        if ctrl.adaptation.kind != "least_squares":
-            residual = self._no_residual  # the constant gain's kernel writes none
-        return theta_next, work, residual
-
     def __call__(self, ref: TrackingState, Y: FloatArray, Yts: FloatArray, t: float) -> FloatArray:
         """Run the step; return the torque [N m] (the controller's estimate is advanced).
 
@@ -265,7 +256,7 @@ class FusedStep:
         ctrl = self.controller
         gain = ctrl.adaptation
         index = ctrl.selector.skip()
-        theta_next, work, residual = self.scratch()
+        theta_next, work, residual = gain.midpoint_buffers(ctrl.nv)
         tau = np.empty(ctrl.nv)
         status = composite_step(
             ref.q, ref.v, ctrl.history.paired(), index, ctrl._theta, Yts, Y, ref.s, ref.a_r,

@@ -142,6 +142,7 @@ class AdaptationGain:
         self._estimates = np.zeros((2, self.dim))  # the estimates step returns, in turn
         self._turn = 0
         self._residual = np.zeros(0)  # the kernels' buffer for it
+        self._no_residual = np.zeros(0)  # the constant gain's (its kernel writes none)
         self.residual = _EMPTY
         r"""After a compiled implicit Euler step, :math:`W\hat\theta_{k+1} - y` (else empty)."""
 
@@ -215,7 +216,9 @@ class AdaptationGain:
     def midpoint_buffers(self, nv: int) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Size the midpoint kernels' scratch for ``nv``; return ``(theta_next, work, residual)``.
 
-        ``theta_next`` is the next of the two estimate buffers used in turn.
+        ``theta_next`` is the next of the two estimate buffers used in turn;
+        ``residual`` is empty (but writable, as the kernels take it) for the
+        constant gain, whose step writes none.
         """
         if self.kind == "least_squares":
             theta_next = self._prepare(nv)
@@ -225,7 +228,7 @@ class AdaptationGain:
         if self._work.shape != (nv + 4, max(nv, self.dim)):
             self._work = np.zeros((nv + 4, max(nv, self.dim)))
         self._turn ^= 1
-        return self._estimates[self._turn], self._work, _EMPTY
+        return self._estimates[self._turn], self._work, self._no_residual
 
     def accept_midpoint(self) -> None:
         """After a successful compiled least-squares step: the next ``P^-1`` becomes current."""

@@ -99,8 +99,7 @@ class CompiledRun:
         """Whether the next step can run compiled (the controller's steady state)."""
         return self._fused.ready()
 
-    def run(self, k: int, k_end: int, chunk: tuple[FloatArray, ...], row0: int,
-            t_rec: FloatArray) -> tuple[int, int]:  # fmt: skip
+    def run(self, k: int, k_end: int, chunk: tuple[FloatArray, ...], row0: int) -> tuple[int, int]:
         """Run steps from ``k`` (before ``k_end``); return the first step not done and why."""
         ctrl, fused = self.controller, self._fused
         # the objects' own arrays, which build() and ready() checked are there
@@ -114,11 +113,12 @@ class CompiledRun:
              engine._phase, engine._period], dtype=np.int64,
         )  # fmt: skip
         index = selector.index
-        _, gain_work, residual = fused.scratch()
+        gain: Any = ctrl.adaptation  # an AdaptationGain: FusedStep.available checked it
+        _, gain_work, residual = gain.midpoint_buffers(ctrl.nv)
         theta = ctrl._theta.copy()
         held_torque = np.array(ctrl.history.paired(), dtype=float)
         done, stop = run_steps(
-            k, k_end, counters, t_rec, chunk[0], chunk[1], chunk[2], row0, self._lam,
+            k, k_end, counters, chunk[0], chunk[1], chunk[2], row0, self._lam,
             self._rows, regressor._slotine_li, regressor._slotine_li_work, self._Y, self._Yts,
             held_torque, theta, self._theta_next, residual, gain_work, self._theta_true,
             np.ascontiguousarray(selector.pe, dtype=float), self._alphas[index], selector.Q,

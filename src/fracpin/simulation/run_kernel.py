@@ -150,7 +150,7 @@ def _sample(
 
 @numba.njit(cache=True, nogil=True)
 def run_steps(
-    k0: int, k_end: int, counters: np.ndarray, t_rec: FloatArray,
+    k0: int, k_end: int, counters: np.ndarray,
     q_d_rows: FloatArray, v_d_rows: FloatArray, a_d_rows: FloatArray, row0: int,
     lam: FloatArray, rows: FloatArray, sl_std: FloatArray, sl_work: FloatArray,
     Y: FloatArray, Yts: FloatArray, held_torque: FloatArray, theta: FloatArray,

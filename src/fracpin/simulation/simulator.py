@@ -185,16 +185,16 @@ def _run(
     k = 0
     try:
         while k <= nsteps:
-            if fast is not None and 0 < k < nsteps and fast.ready():
-                assert chunk is not None
-                if k - chunk_start >= len(chunk[0]):
-                    chunk_start = k
-                    chunk = trajectory_chunk(trajectory, t_rec[k : k + TRAJECTORY_CHUNK], setup)
+            if chunk is not None and k - chunk_start >= len(chunk[0]):
+                chunk_start = k
+                chunk = trajectory_chunk(trajectory, t_rec[k : k + TRAJECTORY_CHUNK], setup)
+            if fast is not None and chunk is not None and 0 < k < nsteps and fast.ready():
                 end = min(nsteps, chunk_start + len(chunk[0]))
                 if bar.enabled:  # the bar is updated after step bar.next, by the loop below
                     end = min(end, bar.next)
                 if end > k:
-                    k, stop = fast.run(k, end, chunk, chunk_start, t_rec)
+                    start = k
+                    k, stop = fast.run(k, end, chunk, chunk_start)
                     rows = k
                     if stop == DIVERGED:
                         q, v = plant.q, plant.v
@@ -205,15 +205,14 @@ def _run(
                             setup, controller, trajectory, rec, rows, k * dt, tau, meta
                         )
                     q, v = plant.q, plant.v
+                    if k > start:
+                        continue  # the next step's rows first (a new chunk, maybe)
             t = float(t_rec[k])
             if k:
                 if chunk is None:
                     q_d, v_d, a_d = trajectory(t)
                 else:
                     i = k - chunk_start
-                    if i >= len(chunk[0]):
-                        chunk_start, i = k, 0
-                        chunk = trajectory_chunk(trajectory, t_rec[k : k + TRAJECTORY_CHUNK], setup)
                     q_d, v_d, a_d = chunk[0][i], chunk[1][i], chunk[2][i]
             if sensor is None:
                 q_m, v_m = q, v
