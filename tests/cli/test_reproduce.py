@@ -133,7 +133,8 @@ def test_ctrl_c_saves_partial_results(tmp_path):
     out = tmp_path / "out"
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     proc = subprocess.Popen(
-        [*FRACPIN, "reproduce", "--out", str(out), "--duration", "30"],
+        # pin.aba's plant: runs that last well past the signal (the compiled one is ~6x faster)
+        [*FRACPIN, "reproduce", "--out", str(out), "--duration", "30", "--engine", "pinocchio"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
     )  # fmt: skip
     assert proc.stdout is not None
