@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
+import argparse
+import os
+import signal
+import time
 import warnings
 
 import pytest
 
 from fracpin import cli
+from fracpin.cli import robots
 from fracpin.errors import FracpinWarning
 
 
@@ -39,3 +44,80 @@ def test_other_warnings_go_to_python_s_handler(capsys: pytest.CaptureFixture[str
         warnings.warn("numpy says", RuntimeWarning, stacklevel=1)
     assert passed == [("numpy says", RuntimeWarning)]
     assert capsys.readouterr().err == ""
+
+
+def _import_that_ctrl_c_breaks(args: argparse.Namespace) -> int:
+    """What an extension module's import does when Ctrl-C lands inside it (numpy's, say)."""
+    try:
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(5.0)  # the handler raises here
+    except KeyboardInterrupt:
+        raise ImportError('PyCapsule_Import could not import module "datetime"') from None
+    raise AssertionError("SIGINT did not interrupt the import")
+
+
+def test_ctrl_c_inside_a_late_import_exits_130(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Ctrl-C that a command's import re-raises as ImportError: 130, "interrupted", reset."""
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    monkeypatch.setattr(robots, "run", _import_that_ctrl_c_breaks)
+    assert cli.main(["robots"]) == 130
+    assert capsys.readouterr().err == "fracpin robots: interrupted\n"
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def test_ctrl_c_during_start_up_imports_waits_for_their_end(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Ctrl-C while the commands' modules are imported: they finish, then 130 "interrupted"."""
+    finished: list[bool] = []
+    build_parser = cli.build_parser
+
+    def imports() -> argparse.ArgumentParser:
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.2)  # a KeyboardInterrupt here would be inside the imports
+        finished.append(True)
+        return build_parser()
+
+    monkeypatch.setattr(cli, "build_parser", imports)
+    assert cli.main(["robots", "--help"]) == 130
+    assert finished == [True]
+    assert capsys.readouterr().err == "fracpin: interrupted\n"
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def test_import_error_without_ctrl_c_is_an_internal_error(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """An ImportError with no Ctrl-C before it stays an internal error (exit 1, one line)."""
+
+    def broken(args: argparse.Namespace) -> int:
+        raise ImportError("No module named 'mujoco'")
+
+    monkeypatch.setattr(robots, "run", broken)
+    assert cli.main(["robots"]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("fracpin robots: internal error: ImportError: No module named 'mujoco'")
+    assert len(err.splitlines()) == 1
+
+
+def test_ctrl_c_handler_is_left_alone_when_sigint_is_ignored(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A caller that ignores SIGINT keeps its handler: main() neither replaces nor restores it."""
+    seen: list[object] = []
+
+    def run(args: argparse.Namespace) -> int:
+        seen.append(signal.getsignal(signal.SIGINT))
+        raise ImportError("no Ctrl-C")
+
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        monkeypatch.setattr(robots, "run", run)
+        assert cli.main(["robots"]) == 1
+        assert seen == [signal.SIG_IGN]
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    assert "internal error" in capsys.readouterr().err

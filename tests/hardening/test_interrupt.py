@@ -26,14 +26,18 @@ import fracpin as fp
 #: Python's own business: the interpreter is still starting).
 READY = "fracpin-test: main starts"
 CLI = f"import sys, fracpin.cli; print({READY!r}, flush=True); sys.exit(fracpin.cli.main())"
+#: The same with every command's module imported before the announcement, so that a delay
+#: counts from the command's own work (start-up's imports take seconds; a Ctrl-C during them
+#: is held back until they end, tested apart).
+WARM_CLI = CLI.replace("; print(", "; fracpin.cli.build_parser(); print(", 1)
 TEMPORARY = (".tmp", ".part", ".partial")
 
 
-def start(argv: list[str], cwd: Path) -> subprocess.Popen[str]:
+def start(argv: list[str], cwd: Path, warm: bool = False) -> subprocess.Popen[str]:
     """Start ``fracpin <argv>`` in a new process group, unbuffered, without a browser."""
     env = {**os.environ, "PYTHONUNBUFFERED": "1", "FRACPIN_NO_BROWSER": "1", "MPLBACKEND": "Agg"}
     return subprocess.Popen(
-        [sys.executable, "-c", CLI, *argv],
+        [sys.executable, "-c", WARM_CLI if warm else CLI, *argv],
         cwd=cwd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         start_new_session=True,
     )  # fmt: skip
@@ -139,9 +143,12 @@ def test_reproduce_ctrl_c_writes_what_was_done(tmp_path: Path, processes: str) -
 
 
 def interrupt_at_delays(
-    argv: list[str], cwd: Path, delays: list[float], done: str
+    argv: list[str], cwd: Path, delays: list[float], done: str, warm: bool = True
 ) -> list[tuple[int, str]]:
     """Run ``fracpin <argv>`` once per delay, with Ctrl-C that long after main() starts.
+
+    With ``warm``, the commands' modules are imported before main(): the delay
+    counts from the command's own work.
 
     A run whose stdout shows ``done`` had finished its work: exit 0, or Python's
     own death by SIGINT if the signal came while the interpreter was exiting,
@@ -149,7 +156,7 @@ def interrupt_at_delays(
     """
     outcomes = []
     for delay in delays:
-        process = start(argv, cwd)
+        process = start(argv, cwd, warm)
         wait_for_line(process, READY)
         time.sleep(delay)
         os.killpg(process.pid, signal.SIGINT)
@@ -188,3 +195,15 @@ def test_view_ctrl_c_while_exporting_leaves_no_partial_html(tmp_path: Path) -> N
     if target.exists():
         assert target.read_text().rstrip().endswith("</html>")
     assert stray_files(tmp_path) == []
+
+
+def test_ctrl_c_during_start_up_imports_exits_130_cleanly(tmp_path: Path) -> None:
+    """Ctrl-C while the commands' modules are imported: 130 and one line each time, no traceback."""
+    target = tmp_path / "robots.json"
+    outcomes = interrupt_at_delays(
+        ["robots", "--json", str(target)], tmp_path, [0.0, 0.05, 0.1, 0.3], "wrote", warm=False
+    )
+    for code, err in outcomes:
+        assert code == 130, err
+        assert err == "fracpin: interrupted\n"
+    assert not target.exists()

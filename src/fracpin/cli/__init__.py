@@ -18,11 +18,15 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse
+import contextlib
 import importlib
+import signal
 import sys
+import threading
 import traceback
 import warnings
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from types import FrameType, TracebackType
 from typing import Any
 
 from ..errors import FracpinError, FracpinWarning
@@ -77,43 +81,119 @@ def main(argv: Sequence[str] | None = None) -> int:
     Exit codes: 0 success; 2 bad arguments or input (a ``FracpinError``, or a
     file that cannot be read or written), one line on stderr; 1 an unexpected
     error (one line, the traceback with ``--debug``); 130 Ctrl-C (commands that
-    produce results save what was done first, marked incomplete).
+    produce results save what was done first, marked incomplete). A Ctrl-C
+    during start-up, while the commands' modules are imported (numpy,
+    Pinocchio, numba's cached kernels: a few seconds), takes effect when the
+    imports end.
     """
     command = "fracpin"
     args: argparse.Namespace | None = None
-    try:
-        parser = build_parser()
+    with _CtrlC() as ctrl_c:
         try:
-            args = parser.parse_args(argv)
-        except SystemExit as exc:  # argparse exits 2 on usage errors, 0 on --help
-            return int(exc.code or 0)
-        if args.command is None:
-            parser.print_help()
+            with ctrl_c.deferred():
+                parser = build_parser()
+            try:
+                args = parser.parse_args(argv)
+            except SystemExit as exc:  # argparse exits 2 on usage errors, 0 on --help
+                return int(exc.code or 0)
+            if args.command is None:
+                parser.print_help()
+                return EXIT_USAGE
+            command = f"fracpin {args.command}"
+            with ctrl_c.deferred():
+                module = importlib.import_module(f".{COMMANDS[args.command]}", __name__)
+            with warnings.catch_warnings():
+                warnings.showwarning = _one_line_warnings(command)
+                return int(module.run(args))
+        except KeyboardInterrupt:
+            print(f"{command}: interrupted", file=sys.stderr)
+            return 130
+        except BrokenPipeError:
+            # The reader of stdout went away (``fracpin robots | head``): not an error.
+            # Point stdout at /dev/null so the interpreter's final flush stays quiet.
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+            return EXIT_OK
+        except (FracpinError, OSError) as exc:
+            _report(args, f"{command}: error: {_describe(exc)}")
             return EXIT_USAGE
-        command = f"fracpin {args.command}"
-        module = importlib.import_module(f".{COMMANDS[args.command]}", __name__)
-        with warnings.catch_warnings():
-            warnings.showwarning = _one_line_warnings(command)
-            return int(module.run(args))
-    except KeyboardInterrupt:
-        print(f"{command}: interrupted", file=sys.stderr)
-        return 130
-    except BrokenPipeError:
-        # The reader of stdout went away (``fracpin robots | head``): not an error.
-        # Point stdout at /dev/null so the interpreter's final flush stays quiet.
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
-        return EXIT_OK
-    except (FracpinError, OSError) as exc:
-        _report(args, f"{command}: error: {_describe(exc)}")
-        return EXIT_USAGE
-    except Exception as exc:
-        _report(
-            args,
-            f"{command}: internal error: {type(exc).__name__}: {exc}"
-            " (please report it; --debug shows the traceback)",
-        )
-        return EXIT_ERROR
+        except ImportError as exc:
+            if ctrl_c.seen:  # Ctrl-C inside an extension module's import, re-raised as this
+                print(f"{command}: interrupted", file=sys.stderr)
+                return 130
+            _report(args, _internal_error(command, exc))
+            return EXIT_ERROR
+        except Exception as exc:
+            _report(args, _internal_error(command, exc))
+            return EXIT_ERROR
+
+
+class _CtrlC:
+    """Python's own Ctrl-C (``KeyboardInterrupt``), remembered, and held back during imports.
+
+    Python's import machinery is not safe against ``KeyboardInterrupt``: raised
+    inside it, it can be swallowed ("Exception ignored in ... _get_module_lock"),
+    leave a module lock held so that the process hangs, or be re-raised as an
+    ``ImportError`` by an extension's loader (numpy importing ``datetime`` from
+    C, say), the original dropped. So a Ctrl-C inside :meth:`deferred` (the
+    start-up imports) is raised when the block ends, and ``seen`` tells an
+    ``ImportError`` that a Ctrl-C caused later (a command's own late import)
+    from a real one. The handler is installed only over Python's default one,
+    in the main thread: a caller that ignores SIGINT, or handles it, keeps its
+    own handler and none of this applies.
+
+    Attributes:
+        seen: Whether SIGINT arrived inside the ``with`` block.
+    """
+
+    def __init__(self) -> None:
+        self.seen = False
+        self._installed = False
+        self._deferring = False
+        self._pending = False
+
+    def __enter__(self) -> _CtrlC:
+        main_thread = threading.current_thread() is threading.main_thread()
+        if main_thread and signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+            signal.signal(signal.SIGINT, self._handle)
+            self._installed = True
+        return self
+
+    def __exit__(
+        self,
+        kind: type[BaseException] | None,
+        value: BaseException | None,
+        trace: TracebackType | None,
+    ) -> None:
+        if self._installed:
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+
+    @contextlib.contextmanager
+    def deferred(self) -> Iterator[None]:
+        """Run the block to its end; a Ctrl-C inside it is raised as it ends."""
+        self._deferring = True
+        try:
+            yield
+        finally:
+            self._deferring = False
+            if self._pending:
+                self._pending = False
+                raise KeyboardInterrupt
+
+    def _handle(self, signum: int, frame: FrameType | None) -> None:
+        self.seen = True
+        if self._deferring:
+            self._pending = True
+            return
+        raise KeyboardInterrupt
+
+
+def _internal_error(command: str, exc: Exception) -> str:
+    """The one line an unexpected error prints."""
+    return (
+        f"{command}: internal error: {type(exc).__name__}: {exc}"
+        " (please report it; --debug shows the traceback)"
+    )
 
 
 def _one_line_warnings(command: str) -> Any:
