@@ -74,11 +74,11 @@ def test_ctrl_c_during_start_up_imports_waits_for_their_end(
     finished: list[bool] = []
     build_parser = cli.build_parser
 
-    def imports() -> argparse.ArgumentParser:
+    def imports(command: str | None = None, *, every: bool = True) -> argparse.ArgumentParser:
         os.kill(os.getpid(), signal.SIGINT)
         time.sleep(0.2)  # a KeyboardInterrupt here would be inside the imports
         finished.append(True)
-        return build_parser()
+        return build_parser(command, every=every)
 
     monkeypatch.setattr(cli, "build_parser", imports)
     assert cli.main(["robots", "--help"]) == 130

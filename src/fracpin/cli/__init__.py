@@ -1,7 +1,9 @@
 """The ``fracpin`` command line: one entry point, one module per sub-command.
 
 Each sub-command module defines ``add_parser(subparsers)`` (registers its
-parser, with examples in its epilog) and ``run(args) -> int``. Conventions
+parser, with examples in its epilog) and ``run(args) -> int``; ``commands``
+lists them, and only the module of the command that runs is imported (so
+``fracpin --help`` answers in a tenth of a second). Conventions
 shared by every command: ``--help`` with examples, exit code 0 on success and
 2 on bad arguments or input (a one-line error, no traceback unless
 ``--debug``), ``--quiet``, a progress bar on long work, outputs written where
@@ -31,19 +33,7 @@ from typing import Any
 
 from ..errors import FracpinError, FracpinWarning
 from ..version import __version__
-
-#: Sub-command name -> module (relative to this package).
-COMMANDS: dict[str, str] = {
-    "reproduce": "reproduce",
-    "simulate": "simulate",
-    "view": "view",
-    "robots": "robots",
-    "study": "study",
-    "identify": "identify",
-    "scenarios": "scenarios",
-    "sweep": "sweep",
-    "tune": "tune",
-}
+from .commands import COMMANDS, SUMMARIES, requested_command
 
 EXIT_OK = 0
 EXIT_ERROR = 1
@@ -58,8 +48,15 @@ def common_options() -> argparse.ArgumentParser:
     return parent
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """Return the top-level parser with every sub-command registered."""
+def build_parser(command: str | None = None, *, every: bool = True) -> argparse.ArgumentParser:
+    """Return the top-level parser with the sub-commands registered.
+
+    Args:
+        command: A sub-command to register in full (its module imported).
+        every: Register every sub-command in full; if False, only ``command``,
+            the others by their name and one-line help (what ``fracpin
+            --help`` lists), without importing their modules.
+    """
     parser = argparse.ArgumentParser(
         prog="fracpin",
         description="Fractional-order composite adaptive control of robot manipulators.",
@@ -69,9 +66,12 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"fracpin {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
     parent = common_options()
-    for module_name in COMMANDS.values():
-        module = importlib.import_module(f".{module_name}", __name__)
-        module.add_parser(subparsers, parent)
+    for name, module_name in COMMANDS.items():
+        if every or name == command:
+            module = importlib.import_module(f".{module_name}", __name__)
+            module.add_parser(subparsers, parent)
+        else:
+            subparsers.add_parser(name, help=SUMMARIES[name])
     return parser
 
 
@@ -90,10 +90,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     args: argparse.Namespace | None = None
     with _CtrlC() as ctrl_c:
         try:
+            words = list(sys.argv[1:] if argv is None else argv)
             with ctrl_c.deferred():
-                parser = build_parser()
+                parser = build_parser(requested_command(words), every=False)
             try:
-                args = parser.parse_args(argv)
+                args = parser.parse_args(words)
             except SystemExit as exc:  # argparse exits 2 on usage errors, 0 on --help
                 return int(exc.code or 0)
             if args.command is None:

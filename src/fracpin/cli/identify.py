@@ -11,6 +11,7 @@ from ..identification.report import write_identification
 from ..regressors.joint_terms import ARMATURE_MODES, COULOMB_SMOOTHING
 from ..viz.figures import save_figure
 from ..viz.identification import plot_validation
+from .commands import SUMMARIES
 from .simulate import resolve_robot
 
 EXAMPLES = """examples:
@@ -29,7 +30,7 @@ def add_parser(subparsers: Any, parent: argparse.ArgumentParser) -> None:
     parser = subparsers.add_parser(
         "identify",
         parents=[parent],
-        help="identify inertias, friction and armature from a joint log",
+        help=SUMMARIES["identify"],
         description=__doc__,
         epilog=EXAMPLES,
         formatter_class=argparse.RawDescriptionHelpFormatter,

@@ -11,6 +11,7 @@ from ..errors import ParameterError
 from ..studies.case_study import run_case_study
 from ..validation import positive_scalar
 from ..viz.case_figures import write_case_figures
+from .commands import SUMMARIES
 
 EXAMPLES = """\
 examples:
@@ -34,7 +35,7 @@ def add_parser(subparsers: Any, parent: argparse.ArgumentParser) -> argparse.Arg
     parser: argparse.ArgumentParser = subparsers.add_parser(
         "reproduce",
         parents=[parent],
-        help="run the paper's case study and write its figures and summary table",
+        help=SUMMARIES["reproduce"],
         description=(
             "Run the paper's case study (Section 4): the 2-link arm of Table 1 with the"
             " composite adaptive controller, for alpha = 1 (Slotine and Li 1989), 0.9, 0.7,"

@@ -13,6 +13,7 @@ from ..errors import FracpinError
 from ..files import write_text
 from ..regressors.parametrization import BaseParameters
 from ..robots.catalog import available_robots, load_robot
+from .commands import SUMMARIES
 
 EXAMPLES = """examples:
   fracpin robots                      # table of every loadable robot
@@ -76,7 +77,7 @@ def add_parser(subparsers: Any, parent: argparse.ArgumentParser) -> None:
     parser = subparsers.add_parser(
         "robots",
         parents=[parent],
-        help="list the robots fracpin can load",
+        help=SUMMARIES["robots"],
         description="List every robot that --robot accepts by name, with its joints and"
         " number of base parameters (any URDF path works too).",
         epilog=EXAMPLES,

@@ -10,6 +10,7 @@ from typing import Any
 
 from ..files import write_text
 from ..studies.scenarios import SCENARIOS, scenario_table
+from .commands import SUMMARIES
 
 EXAMPLES = """examples:
   fracpin scenarios                          # the full table: UR5 and Panda, 20 s a run (slow)
@@ -26,7 +27,7 @@ def add_parser(subparsers: Any, parent: argparse.ArgumentParser) -> None:
     p = subparsers.add_parser(
         "scenarios",
         parents=[parent],
-        help="identification under friction, rotor inertia, noise and delay, on both plants",
+        help=SUMMARIES["scenarios"],
         description="Run the composite adaptive controller (least squares, from a model off by"
         " up to 50 %) on each robot, plant and arm condition, with and without the friction"
         " and armature columns; print the Markdown table of base-parameter error, held-out"

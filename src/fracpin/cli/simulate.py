@@ -36,6 +36,7 @@ from ..studies.experiment_file import ExperimentConfig, read_experiment_file
 from ..studies.experiment_run import run_experiment
 from ..viz import figures as plots
 from ..viz import run_figures
+from .commands import SUMMARIES
 from .experiment_args import add_experiment_arguments, experiment_from_args
 
 __all__ = [
@@ -150,7 +151,7 @@ def add_parser(subparsers: Any, parent: argparse.ArgumentParser) -> None:
     p = subparsers.add_parser(
         "simulate",
         parents=[parent],
-        help="run the composite adaptive controller on any robot from a wrong model",
+        help=SUMMARIES["simulate"],
         description="Simulate the fractional-order composite adaptive controller on a robot"
         " (catalog name or URDF path), starting from a model whose inertias are off by up to"
         " --model-error, tracking an optimised Fourier excitation; write figures, the result"

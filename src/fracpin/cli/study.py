@@ -15,6 +15,7 @@ from ..studies.iso_damping import iso_damping
 from ..studies.orders import OrderStudyConfig, run_order_study
 from ..viz.figures import save_figure
 from ..viz.study_figures import plot_filter_response, plot_gain_regime, plot_order_errors
+from .commands import SUMMARIES
 
 EXAMPLES = """\
 examples:
@@ -45,7 +46,7 @@ def add_parser(subparsers: Any, parent: argparse.ArgumentParser) -> argparse.Arg
     parser: argparse.ArgumentParser = subparsers.add_parser(
         "study",
         parents=[parent],
-        help="run a study of the method (gain regime, iso-damping, filter response)",
+        help=SUMMARIES["study"],
         description=(
             "Run a study of the method on the paper's case and print its table:"
             " gain-regime (why the constant gain is slow), iso-damping (does the"

@@ -18,6 +18,7 @@ from ..studies.experiment_file import read_experiment_file
 from ..studies.sweep import plan_sweep, run_sweep
 from ..viz.figures import save_figure
 from ..viz.sweep_figures import sweep_key_figure
+from .commands import SUMMARIES
 
 __all__ = [
     "EXAMPLES",
@@ -64,7 +65,7 @@ def add_parser(subparsers: Any, parent: argparse.ArgumentParser) -> None:
     p = subparsers.add_parser(
         "sweep",
         parents=[parent],
-        help="run the cartesian product of an experiment file's [sweep] lists on Dask",
+        help=SUMMARIES["sweep"],
         description="Run one closed-loop experiment per combination of the [sweep] lists of an"
         " experiment file (TOML), on a local Dask cluster or an existing scheduler; write"
         " results.csv (one row per run), summary.json, one figure per swept key and each run's"

@@ -17,6 +17,7 @@ from ..studies.experiment_file import read_experiment_file
 from ..studies.tuning import ENGINES, run_tune
 from ..viz.figures import save_figure
 from ..viz.sweep_figures import convergence_figure
+from .commands import SUMMARIES
 from .sweep import add_engine_arguments, align, describe_engine
 
 __all__ = ["EXAMPLES", "add_parser", "format_table", "run"]
@@ -33,7 +34,7 @@ def add_parser(subparsers: Any, parent: argparse.ArgumentParser) -> None:
     p = subparsers.add_parser(
         "tune",
         parents=[parent],
-        help="tune gains of an experiment file's [tune] space by CMA-ES on Dask",
+        help=SUMMARIES["tune"],
         description="Minimise the experiment's objective (param_error, tracking_rms,"
         " held_out_torque or a weighted sum, over the last trajectory period) over the [tune]"
         " space of an experiment file, --budget closed-loop runs besides the file's own values,"

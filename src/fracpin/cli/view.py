@@ -20,6 +20,7 @@ from typing import Any
 from ..errors import FracpinError, ResultFileError
 from ..simulation.result import SimulationResult
 from ..viz import MeshcatViewer
+from .commands import SUMMARIES
 from .simulate import resolve_robot
 
 EXAMPLES = """examples:
@@ -35,7 +36,7 @@ def add_parser(subparsers: Any, parent: argparse.ArgumentParser) -> None:
     p = subparsers.add_parser(
         "view",
         parents=[parent],
-        help="show a robot or replay a run in meshcat; export it as one HTML file",
+        help=SUMMARIES["view"],
         description="Show a robot (catalog name or URDF path) in meshcat, replay a saved run"
         " with the desired motion as a translucent ghost, and write a self-contained HTML file"
         " that opens in any browser without a server.",
