@@ -53,3 +53,12 @@ def test_bad_flags_are_named(argv: list[str], message: str) -> None:
     """A flag that does not parse, or breaks the schema, names itself."""
     with pytest.raises(ExperimentFileError, match=message):
         experiment_from_args(_parser().parse_args(argv))
+
+
+def test_help_placeholders_say_what_the_value_is() -> None:
+    """`--delay SAMPLES` (an int >= 0 like a seed, but samples), `--seed SEED`, `--dt X`."""
+    usage = _parser().format_usage()
+    assert "--delay SAMPLES" in usage
+    assert "--seed SEED" in usage
+    assert "--dt X" in usage
+    assert "--delay SEED" not in usage

@@ -33,6 +33,16 @@ _METAVARS = {
 }
 
 
+#: Keys whose value is not what their kind's placeholder says (``delay`` is an int >= 0, as a
+#: seed is, but counts samples).
+_KEY_METAVARS = {"delay": "SAMPLES"}
+
+
+def metavar_of(spec: KeySpec) -> str:
+    """The placeholder of key ``spec``'s value in ``--help``: ``--delay SAMPLES``."""
+    return _KEY_METAVARS.get(spec.name, _METAVARS.get(spec.kind, "X"))
+
+
 def flag_of(name: str) -> str:
     """The flag of key ``name``: ``model_error`` -> ``--model-error``."""
     return "--" + name.replace("_", "-")
@@ -60,7 +70,7 @@ def add_experiment_arguments(parser: argparse.ArgumentParser) -> None:
             flag_of(spec.name),
             dest=f"key_{spec.name}",
             default=None,
-            metavar=None if extra else _METAVARS.get(spec.kind, "X"),
+            metavar=None if extra else metavar_of(spec),
             help=f"{spec.help}{shown}",
             **extra,
         )
