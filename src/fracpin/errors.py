@@ -140,7 +140,12 @@ class ExcitationWarning(FracpinWarning):
     """A regressor that the chosen trajectory does not excite in every direction."""
 
 
+class CompilationNotice(FracpinWarning):
+    """numba is compiling fracpin's kernels: the first import after an install (a minute)."""
+
+
 __all__ = [
+    "CompilationNotice",
     "DimensionError",
     "ExcitationWarning",
     "ExperimentFileError",

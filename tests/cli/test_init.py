@@ -12,7 +12,8 @@ import pytest
 
 from fracpin import cli
 from fracpin.cli import robots
-from fracpin.errors import FracpinWarning
+from fracpin.errors import CompilationNotice, FracpinWarning
+from fracpin.fractional.kernel_cache import COMPILING
 
 
 def test_fracpin_warnings_are_one_line_and_shown_once(capsys: pytest.CaptureFixture[str]) -> None:
@@ -121,3 +122,28 @@ def test_ctrl_c_handler_is_left_alone_when_sigint_is_ignored(
     finally:
         signal.signal(signal.SIGINT, previous)
     assert "internal error" in capsys.readouterr().err
+
+
+def _parser_that_compiles(
+    command: str | None = None, *, every: bool = True
+) -> argparse.ArgumentParser:
+    """The parser, after an import that had numba compile the kernels (an empty cache)."""
+    warnings.warn(COMPILING, CompilationNotice, stacklevel=1)
+    return BUILD_PARSER(command, every=every)
+
+
+BUILD_PARSER = cli.build_parser
+
+
+def test_the_compilation_notice_is_one_line_and_quiet_hides_it(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Numba compiling at start-up: one "fracpin: warning:" line, and nothing with --quiet."""
+    monkeypatch.setattr(cli, "build_parser", _parser_that_compiles)
+    monkeypatch.setattr(robots, "run", lambda args: 0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")
+        assert cli.main(["robots"]) == 0
+        assert capsys.readouterr().err == f"fracpin: warning: {COMPILING}\n"
+        assert cli.main(["robots", "--quiet"]) == 0
+        assert capsys.readouterr().err == ""

@@ -31,7 +31,7 @@ from collections.abc import Iterator, Sequence
 from types import FrameType, TracebackType
 from typing import Any
 
-from ..errors import FracpinError, FracpinWarning
+from ..errors import CompilationNotice, FracpinError, FracpinWarning
 from ..version import __version__
 from .commands import COMMANDS, SUMMARIES, requested_command
 
@@ -91,7 +91,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     with _CtrlC() as ctrl_c:
         try:
             words = list(sys.argv[1:] if argv is None else argv)
-            with ctrl_c.deferred():
+            with ctrl_c.deferred(), warnings.catch_warnings():
+                # the notice that numba compiles the kernels comes while they are imported
+                warnings.showwarning = _one_line_warnings(command)
+                if "--quiet" in words:
+                    warnings.simplefilter("ignore", CompilationNotice)
                 parser = build_parser(requested_command(words), every=False)
             try:
                 args = parser.parse_args(words)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import numba
 
 from ..types import FloatArray
+from . import kernel_cache  # noqa: F401  (the notice before numba compiles the kernels below)
 
 
 @numba.njit(
