@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import csv
+import importlib.util
 import json
+import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -68,3 +71,29 @@ def test_random_search_is_seeded_and_failures_are_trials(tmp_path: Path) -> None
     costs = [t.cost for t in a.trials]
     assert len(costs) == 6
     assert a.best.cost == min(c for c in costs if np.isfinite(c))
+
+
+def _numbers_tuning() -> object:
+    """tools/numbers_tuning.py, loaded as a module."""
+    path = Path(__file__).resolve().parents[2] / "tools" / "numbers_tuning.py"
+    spec = importlib.util.spec_from_file_location("numbers_tuning", path)
+    assert spec is not None
+    assert spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["numbers_tuning"] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_first_candidate_amplifies_rounding_and_the_printed_gain_does_not() -> None:
+    """Compiled vs Pinocchio plant: printed Γ near rounding, first candidate apart."""
+    tool: Any = _numbers_tuning()
+    printed = tool.window_drift(*tool.drift((1.0,) * 4))
+    assert max(dq for dq, _ in printed) < 1e-10  # README: at most 6e-12 rad
+    assert max(dtheta for _, dtheta in printed) < 1e-9
+    a, b = tool.drift(tool.FIRST_CANDIDATE)
+    candidate = tool.window_drift(a, b)
+    assert candidate[0][0] < 1e-8  # README: 1e-10 rad in the first half second...
+    assert candidate[-1][0] > 1e-8  # ...and 1e-6 rad in the last second
+    assert candidate[-1][1] > 1e-6  # README: 3e-4 on the estimate
+    assert abs(a.metrics.param_error - b.metrics.param_error) > 1e-6 * b.metrics.param_error
