@@ -1,14 +1,15 @@
-"""Why the paper's tuning depends on the plant engine: candidates whose runs amplify rounding.
+"""Why the paper's tuning samples at 2 kHz: at 1 kHz its candidates amplify rounding.
 
-``fracpin tune examples/tune_paper.toml`` ends at different gains on
-Pinocchio's plant and on fracpin's compiled one, although the two agree to
-~1e-14 a step. This runs the file's own Γ and the search's first candidate
-(Γ scaled by the factors of row 1 of its ``trials.csv``, CMA-ES seed 0) on
-both engines and prints how far apart their joint angles and estimates drift:
-for the printed Γ they stay at rounding, for the candidate they grow
-exponentially, so its cost (the parameter error over the last second) is
-known to a few digits only, and CMA-ES ranks such candidates differently on
-the two plants.
+``examples/tune_paper.toml`` once sampled its runs at 1 kHz, and
+``fracpin tune`` then ended at different gains on Pinocchio's plant and on
+fracpin's compiled one, although the two agree to ~1e-14 a step. This runs
+the printed Γ and the search's first candidate (Γ scaled by the factors of row
+1 of its ``trials.csv``, CMA-ES seed 0) on both engines, at 1 kHz and at the
+file's 2 kHz, and prints how far apart their joint angles and estimates drift
+and their costs. At 1 kHz the paper's KD / min eig(M) times dt reaches 2.3,
+past what the sampled loop resolves: the candidate's runs drift apart
+exponentially and its cost is known to a few digits only, so CMA-ES ranks such
+candidates differently on the two plants. At 2 kHz they stay at rounding.
 
 Run:  python tools/numbers_tuning.py
 """
@@ -20,21 +21,28 @@ from pathlib import Path
 import numpy as np
 
 from fracpin import paper
+from fracpin.controllers.sampling import closed_loop_rate
 from fracpin.studies.experiment_file import read_experiment_file
 from fracpin.studies.experiment_run import ExperimentRun, run_experiment
 
 FILE = Path(__file__).resolve().parents[1] / "examples" / "tune_paper.toml"
-#: Row 1 of the search's trials.csv: its first CMA-ES candidate (seed 0).
+#: Row 1 of the search's trials.csv: its first CMA-ES candidate (seed 0, whatever dt).
 FIRST_CANDIDATE = (8.939169174913356, 1.4193639503222624, 3.5878067361971686, 2.6127202374616805)
 #: The windows [s] over which the drift is the largest difference.
 WINDOWS = ((0.0, 0.5), (0.5, 1.0), (1.0, 2.0), (2.0, 3.0))
+#: (name, factors of the printed Γ, control period [s]).
+CASES = (
+    ("printed", (1.0,) * 4, 1e-3),
+    ("first candidate", FIRST_CANDIDATE, 1e-3),
+    ("first candidate", FIRST_CANDIDATE, 5e-4),
+)
 
 
-def drift(scales: tuple[float, ...]) -> tuple[ExperimentRun, ExperimentRun]:
-    """The file's experiment with Γ scaled by ``scales``, on the compiled and Pinocchio plants."""
+def drift(scales: tuple[float, ...], dt: float) -> tuple[ExperimentRun, ExperimentRun]:
+    """The file's experiment with Γ scaled by ``scales`` at ``dt``, on the two plant engines."""
     experiment = read_experiment_file(FILE).experiment
     gamma = [float(g) for g in np.diag(paper.GAMMA) * np.asarray(scales)]
-    runs = [run_experiment(experiment.replace(Gamma=gamma, plant=plant))
+    runs = [run_experiment(experiment.replace(Gamma=gamma, dt=dt, plant=plant))
             for plant in ("compiled", "pinocchio")]  # fmt: skip
     return runs[0], runs[1]
 
@@ -51,18 +59,34 @@ def window_drift(a: ExperimentRun, b: ExperimentRun) -> list[tuple[float, float]
     return rows
 
 
+def loop_rate() -> float:
+    r"""The paper's :math:`K_D/\lambda_{min}(M)` [1/s], the largest along its motion (200 rows)."""
+    run = drift((1.0,) * 4, 1e-3)[0]
+    rows = run.result.q_d[np.linspace(0, len(run.result.t) - 1, 200).astype(int)]
+    rate = closed_loop_rate(run.setup.controller.KD, [run.setup.model.mass_matrix(q) for q in rows])
+    assert rate is not None
+    return rate
+
+
 def table() -> list[str]:
-    """The drift of each Γ's runs window by window, and their costs on each plant."""
+    """The drift of each case's two runs window by window, and their costs on each plant."""
+    rate = loop_rate()
     lines = [
-        "| Γ | window [s] | max abs(Δq) [rad] | max abs(Δθ̂) / max abs(θ̂) |"
+        f"KD / min eig(M) along the motion: {rate:.4g} 1/s; times dt:"
+        + "".join(f" {rate * dt:.3g} at dt = {dt:g} s;" for dt in sorted({c[2] for c in CASES}))
+        + " (the sampled KD loop is unstable where it exceeds 2)",
+        "",
+        "| Γ | dt [s] | window [s] | max abs(Δq) [rad] | max abs(Δθ̂) / max abs(θ̂) |"
         " cost, compiled | cost, Pinocchio |",
-        "|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|",
     ]
-    for name, scales in (("printed", (1.0,) * 4), ("first candidate", FIRST_CANDIDATE)):
-        a, b = drift(scales)
+    for name, scales, dt in CASES:
+        a, b = drift(scales, dt)
         costs = f"{a.metrics.param_error:.6g} | {b.metrics.param_error:.6g}"
         for (start, end), (dq, dtheta) in zip(WINDOWS, window_drift(a, b), strict=True):
-            lines.append(f"| {name} | {start:g}–{end:g} | {dq:.0e} | {dtheta:.0e} | {costs} |")
+            lines.append(
+                f"| {name} | {dt:g} | {start:g}–{end:g} | {dq:.0e} | {dtheta:.0e} | {costs} |"
+            )
     return lines
 
 
