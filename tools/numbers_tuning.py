@@ -74,7 +74,7 @@ def table() -> list[str]:
     lines = [
         f"KD / min eig(M) along the motion: {rate:.4g} 1/s; times dt:"
         + "".join(f" {rate * dt:.3g} at dt = {dt:g} s;" for dt in sorted({c[2] for c in CASES}))
-        + " (the sampled KD loop is unstable where it exceeds 2)",
+        + " (the sampled KD loop is locally unstable where it exceeds 2)",
         "",
         "| Γ | dt [s] | window [s] | max abs(Δq) [rad] | max abs(Δθ̂) / max abs(θ̂) |"
         " cost, compiled | cost, Pinocchio |",
