@@ -3,15 +3,14 @@
 from __future__ import annotations
 
 import csv
-import importlib.util
 import json
-import sys
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
 
+from _tools import load_tool
 from fracpin import paper
 from fracpin.errors import ParameterError
 from fracpin.studies.engine import open_engine
@@ -73,21 +72,9 @@ def test_random_search_is_seeded_and_failures_are_trials(tmp_path: Path) -> None
     assert a.best.cost == min(c for c in costs if np.isfinite(c))
 
 
-def _numbers_tuning() -> object:
-    """tools/numbers_tuning.py, loaded as a module."""
-    path = Path(__file__).resolve().parents[2] / "tools" / "numbers_tuning.py"
-    spec = importlib.util.spec_from_file_location("numbers_tuning", path)
-    assert spec is not None
-    assert spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["numbers_tuning"] = module
-    spec.loader.exec_module(module)
-    return module
-
-
 def test_at_1_khz_a_candidate_amplifies_rounding_and_at_2_khz_it_does_not() -> None:
     """Compiled vs Pinocchio plant: at 1 kHz the first candidate's runs part, at 2 kHz agree."""
-    tool: Any = _numbers_tuning()
+    tool: Any = load_tool("numbers_tuning")
     rate = tool.loop_rate()  # README: 2298 1/s, times dt 2.3 at 1 kHz and 1.15 at 2 kHz
     assert rate * 1e-3 > 2.0 > rate * 5e-4
     printed = tool.window_drift(*tool.drift((1.0,) * 4, 1e-3))
