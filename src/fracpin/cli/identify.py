@@ -36,27 +36,43 @@ def add_parser(subparsers: Any, parent: argparse.ArgumentParser) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("log", help="joint log (.csv or .npz)")
-    parser.add_argument("--robot", required=True, help="URDF path or robot name (fracpin robots)")
-    parser.add_argument("--out", required=True, help="output folder")
+    parser.add_argument(
+        "--robot", required=True, metavar="ROBOT", help="URDF path or robot name (fracpin robots)"
+    )
+    parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
     parser.add_argument(
         "--friction",
         default="viscous+coulomb",
+        metavar="KINDS",
         help="friction columns: none, viscous, coulomb, viscous+coulomb (+offset)",
     )
     parser.add_argument("--armature", default="identify", choices=list(ARMATURE_MODES))
-    parser.add_argument("--lam", type=float, default=30.0, help="filter constant [1/s^alpha]")
-    parser.add_argument("--alpha", type=float, default=1.0, help="filter order in (0, 1]")
     parser.add_argument(
-        "--velocity-cutoff", type=float, default=20.0, help="zero-phase smoothing cut-off [Hz]"
+        "--lam", type=float, default=30.0, metavar="X", help="filter constant [1/s^alpha]"
     )
     parser.add_argument(
-        "--holdout", type=float, default=0.2, help="fraction of the log kept for validation"
+        "--alpha", type=float, default=1.0, metavar="ALPHA", help="filter order in (0, 1]"
+    )
+    parser.add_argument(
+        "--velocity-cutoff",
+        type=float,
+        default=20.0,
+        metavar="HZ",
+        help="zero-phase smoothing cut-off [Hz]",
+    )
+    parser.add_argument(
+        "--holdout",
+        type=float,
+        default=0.2,
+        metavar="FRACTION",
+        help="fraction of the log kept for validation",
     )
     parser.add_argument("--torque", default="hold", choices=list(TORQUE_TIMINGS))
     parser.add_argument(
         "--coulomb-smoothing",
         type=float,
         default=COULOMB_SMOOTHING,
+        metavar="EPS",
         help="eps [rad/s] of the Coulomb sign tanh(v/eps); 0: exact sign",
     )
 
