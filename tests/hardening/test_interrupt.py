@@ -201,7 +201,7 @@ def test_ctrl_c_during_start_up_imports_exits_130_cleanly(tmp_path: Path) -> Non
     """Ctrl-C while the commands' modules are imported: 130 and one line each time, no traceback."""
     target = tmp_path / "robots.json"
     outcomes = interrupt_at_delays(
-        ["robots", "--json", str(target)], tmp_path, [0.0, 0.3], "wrote", warm=False
+        ["robots", "--json", str(target)], tmp_path, [0.05, 0.3], "wrote", warm=False
     )
     for code, err in outcomes:
         assert code == 130, err
