@@ -59,9 +59,8 @@ def window_drift(a: ExperimentRun, b: ExperimentRun) -> list[tuple[float, float]
     return rows
 
 
-def loop_rate() -> float:
-    r"""The paper's :math:`K_D/\lambda_{min}(M)` [1/s], the largest along its motion (200 rows)."""
-    run = drift((1.0,) * 4, 1e-3)[0]
+def loop_rate(run: ExperimentRun) -> float:
+    r"""The run's :math:`K_D/\lambda_{min}(M)` [1/s], the largest along its desired motion."""
     rows = run.result.q_d[np.linspace(0, len(run.result.t) - 1, 200).astype(int)]
     rate = closed_loop_rate(run.setup.controller.KD, [run.setup.model.mass_matrix(q) for q in rows])
     assert rate is not None
@@ -70,7 +69,8 @@ def loop_rate() -> float:
 
 def table() -> list[str]:
     """The drift of each case's two runs window by window, and their costs on each plant."""
-    rate = loop_rate()
+    runs = [drift(scales, dt) for _, scales, dt in CASES]
+    rate = loop_rate(runs[0][0])
     lines = [
         f"KD / min eig(M) along the motion: {rate:.4g} 1/s; times dt:"
         + "".join(f" {rate * dt:.3g} at dt = {dt:g} s;" for dt in sorted({c[2] for c in CASES}))
@@ -80,8 +80,7 @@ def table() -> list[str]:
         " cost, compiled | cost, Pinocchio |",
         "|---|---|---|---|---|---|---|",
     ]
-    for name, scales, dt in CASES:
-        a, b = drift(scales, dt)
+    for (name, _, dt), (a, b) in zip(CASES, runs, strict=True):
         costs = f"{a.metrics.param_error:.6g} | {b.metrics.param_error:.6g}"
         for (start, end), (dq, dtheta) in zip(WINDOWS, window_drift(a, b), strict=True):
             lines.append(

@@ -124,15 +124,15 @@ def test_ctrl_c_handler_is_left_alone_when_sigint_is_ignored(
     assert "internal error" in capsys.readouterr().err
 
 
+BUILD_PARSER = cli.build_parser
+
+
 def _parser_that_compiles(
     command: str | None = None, *, every: bool = True
 ) -> argparse.ArgumentParser:
     """The parser, after an import that had numba compile the kernels (an empty cache)."""
     warnings.warn(COMPILING, CompilationNotice, stacklevel=1)
     return BUILD_PARSER(command, every=every)
-
-
-BUILD_PARSER = cli.build_parser
 
 
 def test_the_compilation_notice_is_one_line_and_quiet_hides_it(

@@ -75,9 +75,10 @@ def test_random_search_is_seeded_and_failures_are_trials(tmp_path: Path) -> None
 def test_at_1_khz_a_candidate_amplifies_rounding_and_at_2_khz_it_does_not() -> None:
     """Compiled vs Pinocchio plant: at 1 kHz the first candidate's runs part, at 2 kHz agree."""
     tool: Any = load_tool("numbers_tuning")
-    rate = tool.loop_rate()  # README: 2298 1/s, times dt 2.3 at 1 kHz and 1.15 at 2 kHz
+    printed_runs = tool.drift((1.0,) * 4, 1e-3)
+    rate = tool.loop_rate(printed_runs[0])  # README: 2298 1/s, × dt 2.3 at 1 kHz, 1.15 at 2 kHz
     assert rate * 1e-3 > 2.0 > rate * 5e-4
-    printed = tool.window_drift(*tool.drift((1.0,) * 4, 1e-3))
+    printed = tool.window_drift(*printed_runs)
     assert max(dq for dq, _ in printed) < 1e-10  # README: at most 6e-12 rad
     a, b = tool.drift(tool.FIRST_CANDIDATE, 1e-3)
     coarse = tool.window_drift(a, b)

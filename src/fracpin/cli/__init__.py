@@ -105,14 +105,13 @@ def main(argv: Sequence[str] | None = None) -> int:
                 parser.print_help()
                 return EXIT_USAGE
             command = f"fracpin {args.command}"
-            with ctrl_c.deferred():
-                module = importlib.import_module(f".{COMMANDS[args.command]}", __name__)
+            # imported by build_parser (requested_command names the same word argparse read)
+            module = importlib.import_module(f".{COMMANDS[args.command]}", __name__)
             with warnings.catch_warnings():
                 warnings.showwarning = _one_line_warnings(command)
                 return int(module.run(args))
         except KeyboardInterrupt:
-            print(f"{command}: interrupted", file=sys.stderr)
-            return 130
+            return _interrupted(command)
         except BrokenPipeError:
             # The reader of stdout went away (``fracpin robots | head``): not an error.
             # Point stdout at /dev/null so the interpreter's final flush stays quiet.
@@ -124,8 +123,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             return EXIT_USAGE
         except ImportError as exc:
             if ctrl_c.seen:  # Ctrl-C inside an extension module's import, re-raised as this
-                print(f"{command}: interrupted", file=sys.stderr)
-                return 130
+                return _interrupted(command)
             _report(args, _internal_error(command, exc))
             return EXIT_ERROR
         except Exception as exc:
@@ -191,6 +189,12 @@ class _CtrlC:
             self._pending = True
             return
         raise KeyboardInterrupt
+
+
+def _interrupted(command: str) -> int:
+    """Say that ``command`` was interrupted; its exit code (130, as a shell's for SIGINT)."""
+    print(f"{command}: interrupted", file=sys.stderr)
+    return 130
 
 
 def _internal_error(command: str, exc: Exception) -> str:
