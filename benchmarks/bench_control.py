@@ -105,30 +105,43 @@ def controller(robot: fp.Robot, **options: object) -> fp.CompositeAdaptiveContro
     """The benchmark's composite controller: bank of 3, least squares, forgetting 2.
 
     K_D is 50 1/s times the mass matrix's diagonal at the neutral configuration: a loop the
-    1 kHz sampling holds on every arm (a scalar 50 is past it at UR5's wrist). The timed
-    state moves open loop, away from the desired one, so the torque grows past the guard's
-    bound: the guard warns (``on_unsafe="warn"``, its checks all run), it does not stop.
+    1 kHz sampling holds on every arm (a scalar 50 is past it at UR5's wrist). The guard is
+    on with its defaults and raises (``on_unsafe="raise"``): the timed motion is one it
+    accepts, so an objection stops the benchmark instead of timing the warning's path.
     """
     KD = 50.0 * np.diag(np.diag(robot.mass_matrix(robot.neutral())))
     return fp.CompositeAdaptiveController(
         robot, 20.0, KD, 1.0, 120.0, alphas=ORDERS, dt=DT, gain="least_squares",
-        forgetting=2.0, on_unsafe="warn", **options,  # type: ignore[arg-type]
+        forgetting=2.0, **options,  # type: ignore[arg-type]
     )  # fmt: skip
 
 
 def update_call(robot: fp.Robot, ctrl: fp.CompositeAdaptiveController) -> Callable[[], None]:
-    """One update along a slowly moving state (computed beforehand), filters out of rest."""
+    """One update along a tracked periodic motion (computed beforehand), filters out of rest.
+
+    The joints swing by 0.2 rad at 1 Hz about a random configuration; the desired motion
+    leads the measured one by 0.01 rad, so ``s`` is small and every part does its work.
+    """
     rng = np.random.default_rng(0)
     q0 = robot.random_configuration(rng)
-    v = 0.3 * rng.standard_normal(robot.nv)
-    zero = np.zeros(robot.nv)
-    path = [robot.integrate(q0, k * DT * v) for k in range(1000)]
+    amplitude = 0.2 * np.sign(rng.standard_normal(robot.nv))
+    omega = 2.0 * np.pi
+    times = DT * np.arange(1000)
+    paths = []
+    for t in times:
+        phase = amplitude * np.sin(omega * t)
+        q = robot.integrate(q0, phase)
+        paths.append((
+            q, amplitude * omega * np.cos(omega * t), robot.integrate(q, np.full(robot.nv, 0.01)),
+            -amplitude * omega**2 * np.sin(omega * t),
+        ))  # fmt: skip
     state = {"k": 0}
 
     def call() -> None:
         k = state["k"]
         state["k"] = k + 1
-        ctrl.update(k * DT, path[k % 1000], v, q0, zero, zero)
+        q, v, q_d, a_d = paths[k % 1000]
+        ctrl.update(k * DT, q, v, q_d, v, a_d)
 
     for _ in range(300):
         call()
@@ -245,7 +258,6 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="fewer calls per timing")
     parser.add_argument("--engines", action="store_true", help="the closed loop on each plant")
     args = parser.parse_args()
-    warnings.simplefilter("ignore", fp.FracpinWarning)  # the open-loop states' guard warnings
     if args.engines:
         print_engines(1.0 if args.quick else 4.0)
         return

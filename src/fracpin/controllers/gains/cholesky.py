@@ -38,26 +38,29 @@ def cholesky_solve(A: FloatArray, U: FloatArray, x: FloatArray) -> bool:
     for i in range(n):
         for j in range(i, n):
             U[i, j] = A[j, i]
-    for k in range(n):
+    for k in range(n):  # loops over slices from 0: the compiler proves the indices >= 0
         d = U[k, k]
         if not d > 0.0:
             return False
         d = np.sqrt(d)
         U[k, k] = d
-        row = U[k]
-        for j in range(k + 1, n):
+        row = U[k, k + 1 :]
+        m = n - k - 1
+        for j in range(m):
             row[j] /= d
-        for i in range(k + 1, n):
+        for i in range(m):
             f = row[i]
-            target = U[i]
-            for j in range(i, n):
-                target[j] -= f * row[j]
+            target = U[k + 1 + i, k + 1 + i :]
+            source = row[i:]
+            for j in range(m - i):
+                target[j] -= f * source[j]
     for k in range(n):  # forward: U^T z = b, column by column
         xk = x[k] / U[k, k]
         x[k] = xk
-        row = U[k]
-        for a in range(k + 1, n):
-            x[a] -= row[a] * xk
+        row = U[k, k + 1 :]
+        rest = x[k + 1 :]
+        for a in range(n - k - 1):
+            rest[a] -= row[a] * xk
     for a in range(n - 1, -1, -1):  # back: U x = z
         s = x[a]
         row = U[a]
@@ -97,43 +100,52 @@ def inverse_trace(U: FloatArray, X: FloatArray) -> float:
 
 
 @numba.njit(cache=True, nogil=True)
+def sample_views(slab: FloatArray, nv: int, dim: int) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``(W, y, Y^Ts)`` as contiguous views of one ``midpoint`` slab (``(nv + 2, width)``)."""
+    flat = slab.reshape(slab.size)
+    end = nv * dim
+    return flat[:end].reshape((nv, dim)), flat[end : end + nv], flat[end + nv : end + nv + dim]
+
+
+@numba.njit(cache=True, nogil=True)
 def average_with_previous(
     midpoint: FloatArray, W: FloatArray, y: FloatArray, Yts: FloatArray
-) -> None:
-    r"""Average ``W``, ``y`` and :math:`Y^Ts` with the previous sample's, into ``midpoint[1]``.
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    r"""Average ``W``, ``y`` and :math:`Y^Ts` with the previous sample's; return the averages.
 
     ``midpoint`` is ``(2, nv + 2, max(nv, dim))``: ``[0]`` holds the previous
-    sample's ``W`` (rows ``:nv``), ``y`` (row ``nv``) and :math:`Y^Ts` (row
-    ``nv + 1``) and is replaced by this sample's.
+    sample (:func:`sample_views`) and is replaced by this one; the averages are
+    contiguous views of ``[1]``.
     """
     nv, dim = W.shape
-    previous = midpoint[0]
-    middle = midpoint[1]
+    W0, y0, Yts0 = sample_views(midpoint[0], nv, dim)
+    W1, y1, Yts1 = sample_views(midpoint[1], nv, dim)
     for j in range(nv):
         for a in range(dim):
             w = W[j, a]
-            middle[j, a] = 0.5 * (previous[j, a] + w)
-            previous[j, a] = w
+            W1[j, a] = 0.5 * (W0[j, a] + w)
+            W0[j, a] = w
         value = y[j]
-        middle[nv, j] = 0.5 * (previous[nv, j] + value)
-        previous[nv, j] = value
+        y1[j] = 0.5 * (y0[j] + value)
+        y0[j] = value
     for a in range(dim):
         value = Yts[a]
-        middle[nv + 1, a] = 0.5 * (previous[nv + 1, a] + value)
-        previous[nv + 1, a] = value
+        Yts1[a] = 0.5 * (Yts0[a] + value)
+        Yts0[a] = value
+    return W1, y1, Yts1
 
 
 @numba.njit(cache=True, nogil=True)
 def keep_sample(midpoint: FloatArray, W: FloatArray, y: FloatArray, Yts: FloatArray) -> None:
     """Copy this sample's data into ``midpoint[0]`` (the first sample of a run)."""
     nv, dim = W.shape
-    previous = midpoint[0]
+    W0, y0, Yts0 = sample_views(midpoint[0], nv, dim)
     for j in range(nv):
         for a in range(dim):
-            previous[j, a] = W[j, a]
-        previous[nv, j] = y[j]
+            W0[j, a] = W[j, a]
+        y0[j] = y[j]
     for a in range(dim):
-        previous[nv + 1, a] = Yts[a]
+        Yts0[a] = Yts[a]
 
 
 __all__ = [
@@ -142,4 +154,5 @@ __all__ = [
     "inverse_trace",
     "keep_sample",
     "residual",
+    "sample_views",
 ]

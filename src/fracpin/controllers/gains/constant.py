@@ -201,7 +201,6 @@ def constant_step(
 ) -> int:  # fmt: skip
     """One step of the constant-gain law (see :class:`ConstantGain`); writes ``theta_out``."""
     W, y = weigh(record, W, y)
-    nv, dim = W.shape
     if record.codes[INTEGRATION] == IMPLICIT_EULER:
         return _woodbury(record, W, y, Yts, theta, theta_out)
     midpoint = record.midpoint
@@ -210,10 +209,8 @@ def constant_step(
         record.codes[STARTED] = 1
         theta_out[:] = theta
         return DONE
-    average_with_previous(midpoint, W, y, Yts)
-    middle = midpoint[1]
-    return _exact(record, middle[:nv, :dim], middle[nv, :nv], middle[nv + 1, :dim], theta,
-                  theta_out)  # fmt: skip
+    W_mid, y_mid, Yts_mid = average_with_previous(midpoint, W, y, Yts)
+    return _exact(record, W_mid, y_mid, Yts_mid, theta, theta_out)
 
 
 @numba.njit(cache=True, nogil=True)

@@ -46,10 +46,13 @@ def _solve(
     """
     nv, dim = W.shape
     dt = record.scalars[DT]
-    P_inv, P_next, work = record.P_inv, record.P_next, record.work
-    L = work[:dim, :dim]  # the lower triangle of W^T W, then the factor's upper triangle
-    step = work[dim, :dim]
-    e = work[dim + 1, :nv]
+    P_inv, P_next = record.P_inv, record.P_next
+    work = record.work.reshape(record.work.size)  # contiguous scratch: vectorised loops
+    square = dim * dim
+    L = work[:square].reshape((dim, dim))  # W^T W's lower triangle, then the factor's upper one
+    X = work[square : 2 * square].reshape((dim, dim))
+    step = work[2 * square : 2 * square + dim]
+    e = work[2 * square + dim : 2 * square + dim + nv]
     for j in range(nv):
         s = -y[j]
         for a in range(dim):
@@ -83,7 +86,7 @@ def _solve(
     if cholesky_solve(P_next, L, step):
         rate = record.scalars[FORGETTING]
         if rate > 0.0:
-            trace = inverse_trace(L, work[dim + 2 : 2 * dim + 2, :dim])
+            trace = inverse_trace(L, X)
             rate *= max(0.0, 1.0 - trace / record.scalars[BOUND])
             for a in range(dim):
                 for b in range(dim):
@@ -116,7 +119,6 @@ def least_squares_step(
         ``DONE``, or ``NOT_FINITE`` when the data are not finite (``theta_out`` unset).
     """
     W, y = weigh(record, W, y)
-    nv, dim = W.shape
     if record.codes[INTEGRATION] == MIDPOINT:
         midpoint = record.midpoint
         if record.codes[STARTED] == 0:  # the first sample of a run: keep it
@@ -124,10 +126,9 @@ def least_squares_step(
             record.codes[STARTED] = 1
             theta_out[:] = theta
             return DONE
-        average_with_previous(midpoint, W, y, Yts)
-        middle = midpoint[1]
-        return _solve(record, middle[:nv, :dim], middle[nv, :nv], middle[nv + 1, :dim], theta,
-                      theta_out)  # fmt: skip
+        W_mid, y_mid, Yts_mid = average_with_previous(midpoint, W, y, Yts)
+        return _solve(record, W_mid, y_mid, Yts_mid, theta, theta_out)
+    return _solve(record, W, y, Yts, theta, theta_out)
     return _solve(record, W, y, Yts, theta, theta_out)
 
 

@@ -69,18 +69,20 @@ def weigh(record: Record, W: FloatArray, y: FloatArray) -> tuple[FloatArray, Flo
     if C.shape[0] == 0:
         return W, y
     nv, dim = W.shape
-    out = record.weighted
+    flat = record.weighted.reshape(record.weighted.size)  # contiguous views
+    CW = flat[: nv * dim].reshape((nv, dim))
+    Cy = flat[nv * dim : nv * dim + nv]
     for i in range(nv):
         for a in range(dim):
             s = 0.0
             for j in range(nv):
                 s += C[i, j] * W[j, a]
-            out[i, a] = s
+            CW[i, a] = s
         s = 0.0
         for j in range(nv):
             s += C[i, j] * y[j]
-        out[nv, i] = s
-    return out[:nv, :dim], out[nv, :nv]
+        Cy[i] = s
+    return CW, Cy
 
 
 def gain_arrays(
