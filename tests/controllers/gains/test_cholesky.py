@@ -11,6 +11,7 @@ from fracpin.controllers.gains.cholesky import (
     inverse_trace,
     keep_sample,
     residual,
+    sample_views,
 )
 
 
@@ -79,8 +80,14 @@ def test_residual_and_midpoint_averages() -> None:
     np.testing.assert_allclose(e, W1 @ theta - y1, rtol=1e-14)
     midpoint = np.zeros((2, 5, 5))
     keep_sample(midpoint, W0, y0, b0)
-    average_with_previous(midpoint, W1, y1, b1)
-    np.testing.assert_array_equal(midpoint[1, :3, :5], 0.5 * (W0 + W1))
-    np.testing.assert_array_equal(midpoint[1, 3, :3], 0.5 * (y0 + y1))
-    np.testing.assert_array_equal(midpoint[1, 4, :5], 0.5 * (b0 + b1))
-    np.testing.assert_array_equal(midpoint[0, :3, :5], W1)
+    W_mid, y_mid, b_mid = average_with_previous(midpoint, W1, y1, b1)
+    np.testing.assert_array_equal(W_mid, 0.5 * (W0 + W1))
+    np.testing.assert_array_equal(y_mid, 0.5 * (y0 + y1))
+    np.testing.assert_array_equal(b_mid, 0.5 * (b0 + b1))
+    assert W_mid.flags.c_contiguous  # the gain laws' loops on it vectorise
+    W_kept, y_kept, b_kept = sample_views(midpoint[0], 3, 5)
+    np.testing.assert_array_equal(W_kept, W1)
+    np.testing.assert_array_equal(y_kept, y1)
+    np.testing.assert_array_equal(b_kept, b1)
+    W_same, _, _ = sample_views(midpoint[1], 3, 5)
+    assert np.shares_memory(W_same, midpoint[1]) and np.array_equal(W_same, W_mid)
