@@ -124,16 +124,19 @@ def _accumulate(record: Record, W: FloatArray, y: FloatArray, sample: int) -> No
             weight *= PE_EVERY
             decay = settings[DECAY_SPARSE]
         Qj, Wj = Q[j], W[j]
-        for a in range(dim):
-            total[a:] = 0.0
+        for a in range(dim):  # loops over slices from 0: vectorised, same sums in i order
+            m = dim - a
+            tail = total[a:]
+            tail[:] = 0.0
             for i in range(nv):
-                w, row = Wj[i, a], Wj[i]
-                for c in range(a, dim):  # contiguous: vectorised, same sums in i order
-                    total[c] += w * row[c]
-            for c in range(a, dim):
-                value = Qj[a, c] * decay + weight * total[c]
-                Qj[a, c] = value
-                Qj[c, a] = value
+                w, row = Wj[i, a], Wj[i, a:]
+                for c in range(m):
+                    tail[c] += w * row[c]
+            upper = Qj[a, a:]
+            for c in range(m):
+                value = upper[c] * decay + weight * tail[c]
+                upper[c] = value
+                Qj[a + c, a] = value
     weight, decay = counters[STRIDE] * settings[DT], settings[DECAY]
     b, Wr, yr = record.b, W[referee], y[referee]
     for a in range(dim):
