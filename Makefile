@@ -24,7 +24,7 @@ reproduce: install
 	$(BIN)/fracpin reproduce --out $(OUT)
 
 test: install
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest --durations=25
 
 test-fast: install
 	$(BIN)/python -m pytest -m "not slow"
