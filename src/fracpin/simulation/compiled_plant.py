@@ -5,7 +5,7 @@ r"""The compiled plant: Pinocchio's physics (ABA, armature, friction, saturation
 :math:`(M + I_a)\ddot q + C\dot q + g = \operatorname{sat}(\tau) - F_v\dot q -
 F_c\operatorname{sgn}_\varepsilon(\dot q)`, with the same RK4 arithmetic, every
 substep of a control period in one compiled call
-(:func:`~fracpin.simulation.rk4_kernel.rk4_steps` on the world-frame ABA of
+(:func:`~fracpin.simulation.rk4_kernel.rk4_steps` on the articulated-body algorithm of
 :mod:`~fracpin.regressors.dynamics_kernel`). It checks itself against
 ``pinocchio.aba`` at seeded states when built, and keeps its state in a
 :data:`PlantRecord`, which the simulator's compiled loop advances.
