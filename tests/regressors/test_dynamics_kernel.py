@@ -10,7 +10,6 @@ import fracpin as fp
 from _plant_cases import compiled_plant_case, plant_robot, relative
 from fracpin.regressors.dynamics_kernel import (
     _PLAIN,
-    _to_axis,
     forward_dynamics,
     plant_table,
     work_array,
@@ -116,20 +115,6 @@ def test_forward_dynamics_on_a_branched_tree_equals_pinocchio_aba() -> None:
         expected = pin.aba(model, data, q, v, tau - (viscous * v + coulomb * np.sign(v)))
         worst = max(worst, relative(out, np.asarray(expected)))
     assert worst < 1e-12
-
-
-@pytest.mark.parametrize(
-    "axis", [(0, 0, 1), (0, 0, -1), (1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0.6, 0, -0.8)]
-)
-def test_the_joint_aligned_frame_turns_z_onto_the_axis(axis: tuple[float, ...]) -> None:
-    """A proper rotation, exact (0 and +-1 entries) for the coordinate axes."""
-    a = np.asarray(axis, dtype=float)
-    rotation = _to_axis(a)
-    np.testing.assert_allclose(rotation @ [0.0, 0.0, 1.0], a, rtol=0.0, atol=1e-15)
-    np.testing.assert_allclose(rotation.T @ rotation, np.eye(3), rtol=0.0, atol=1e-15)
-    assert np.linalg.det(rotation) == pytest.approx(1.0, abs=1e-15)
-    if np.count_nonzero(a) == 1:
-        assert set(np.unique(rotation)) <= {-1.0, 0.0, 1.0}
 
 
 def test_the_plain_placement_path_equals_the_general_one() -> None:

@@ -27,6 +27,7 @@ from .momentum_kernel import (
     UNBOUNDED,
     describe,
 )
+from .rotation_kernel import axis_rotation, rotate_full, rotate_symmetric, turn_full, turn_symmetric
 
 # columns of the table after momentum_kernel's: mass, first moment m c (3), rotational inertia
 # about the body origin (6: xx xy xz yy yz zz), the placement in the parent's frame (rotation
@@ -41,16 +42,6 @@ _INV_EPS, _EXACT_SIGN, _FRICTION, _MANIFOLD = 6, 7, 8, 9
 _R, _T, _VEL, _C, _IA, _PA, _U, _D, _UU, _A, _CS = 0, 9, 12, 18, 24, 45, 51, 57, 58, 59, 65
 WORK_WIDTH = 67
 _SIGNATURE = "void(f8[:, ::1], f8[:, ::1], f8[::1], f8[::1], f8[::1], f8[::1])"
-
-
-def _to_axis(axis: FloatArray) -> FloatArray:
-    """A rotation ``Q`` with ``Q e_z = axis`` (exact for the coordinate axes)."""
-    flip = np.diag([1.0, -1.0, -1.0])  # a half turn about x: e_z -> -e_z
-    if axis[2] < 0.0:
-        return _to_axis(-axis) @ flip
-    k = np.cross([0.0, 0.0, 1.0], axis)  # the smallest rotation from e_z
-    cross = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-    return np.eye(3) + cross + cross @ cross / (1.0 + axis[2])
 
 
 def plant_table(
@@ -88,7 +79,7 @@ def plant_table(
     nb = model.njoints - 1
     table = np.zeros((nb + 1, TABLE_WIDTH))
     table[:, :_WIDTH] = static
-    aligned = [_to_axis(static[i, _AXIS : _AXIS + 3]) for i in range(nb)]
+    aligned = [axis_rotation(static[i, _AXIS : _AXIS + 3]) for i in range(nb)]
     for i in range(nb):
         row, inertia, iv = table[i], model.inertias[i + 1], int(static[i, _IV])
         parent = int(static[i, _PARENT])
@@ -136,76 +127,6 @@ def _single(joint: pin.JointModel) -> pin.Model:
 def work_array(table: FloatArray) -> FloatArray:
     """Scratch memory of :func:`forward_dynamics` for the model of ``table``."""
     return np.zeros((table.shape[0], WORK_WIDTH))
-
-
-@numba.njit(cache=True, inline="always")
-def _rotate_full(r, a):  # type: ignore[no-untyped-def]
-    """``R A R^T`` of a 3 x 3 ``A`` (row-major ``a``), row-major out."""
-    r00, r01, r02, r10, r11, r12, r20, r21, r22 = r
-    a00, a01, a02, a10, a11, a12, a20, a21, a22 = a
-    t00 = r00 * a00 + r01 * a10 + r02 * a20  # T = R A
-    t01 = r00 * a01 + r01 * a11 + r02 * a21
-    t02 = r00 * a02 + r01 * a12 + r02 * a22
-    t10 = r10 * a00 + r11 * a10 + r12 * a20
-    t11 = r10 * a01 + r11 * a11 + r12 * a21
-    t12 = r10 * a02 + r11 * a12 + r12 * a22
-    t20 = r20 * a00 + r21 * a10 + r22 * a20
-    t21 = r20 * a01 + r21 * a11 + r22 * a21
-    t22 = r20 * a02 + r21 * a12 + r22 * a22
-    return (
-        t00 * r00 + t01 * r01 + t02 * r02,
-        t00 * r10 + t01 * r11 + t02 * r12,
-        t00 * r20 + t01 * r21 + t02 * r22,
-        t10 * r00 + t11 * r01 + t12 * r02,
-        t10 * r10 + t11 * r11 + t12 * r12,
-        t10 * r20 + t11 * r21 + t12 * r22,
-        t20 * r00 + t21 * r01 + t22 * r02,
-        t20 * r10 + t21 * r11 + t22 * r12,
-        t20 * r20 + t21 * r21 + t22 * r22,
-    )
-
-
-@numba.njit(cache=True, inline="always")
-def _rotate_symmetric(r, a):  # type: ignore[no-untyped-def]
-    """``R A R^T`` of a symmetric ``A`` (upper triangle ``a``), the same triangle out."""
-    a00, a01, a02, a11, a12, a22 = a
-    b = _rotate_full(r, (a00, a01, a02, a01, a11, a12, a02, a12, a22))
-    return b[0], b[1], b[2], b[4], b[5], b[8]
-
-
-@numba.njit(cache=True, inline="always")
-def _turn_symmetric(c, s, a):  # type: ignore[no-untyped-def]
-    """:func:`_rotate_symmetric` for ``R = Rz`` of cosine ``c`` and sine ``s``."""
-    a00, a01, a02, a11, a12, a22 = a
-    t00, t01 = c * a00 - s * a01, c * a01 - s * a11  # T = Rz A: rows 0 and 1
-    t10, t11 = s * a00 + c * a01, s * a01 + c * a11
-    return (
-        c * t00 - s * t01,
-        s * t00 + c * t01,
-        c * a02 - s * a12,
-        s * t10 + c * t11,
-        s * a02 + c * a12,
-        a22,
-    )
-
-
-@numba.njit(cache=True, inline="always")
-def _turn_full(c, s, a):  # type: ignore[no-untyped-def]
-    """:func:`_rotate_full` for ``R = Rz`` of cosine ``c`` and sine ``s``."""
-    a00, a01, a02, a10, a11, a12, a20, a21, a22 = a
-    t00, t01, t02 = c * a00 - s * a10, c * a01 - s * a11, c * a02 - s * a12  # T = Rz A
-    t10, t11, t12 = s * a00 + c * a10, s * a01 + c * a11, s * a02 + c * a12
-    return (
-        c * t00 - s * t01,
-        s * t00 + c * t01,
-        t02,
-        c * t10 - s * t11,
-        s * t10 + c * t11,
-        t12,
-        c * a20 - s * a21,
-        s * a20 + c * a21,
-        a22,
-    )
 
 
 @numba.njit(cache=True, inline="always")
@@ -359,17 +280,17 @@ def _aba(table, q, v, tau, work, out):  # type: ignore[no-untyped-def]
         t0, t1, t2 = work[i, _T], work[i, _T + 1], work[i, _T + 2]
         if table[i, _PLAIN] != 0.0:  # R = Rz(q)
             c, sn = work[i, _CS], work[i, _CS + 1]
-            a00, a01, a02, a11, a12, a22 = _turn_symmetric(c, sn, (a00, a01, a02, a11, a12, a22))
-            b00, b01, b02, b10, b11, b12, b20, b21, b22 = _turn_full(
+            a00, a01, a02, a11, a12, a22 = turn_symmetric(c, sn, (a00, a01, a02, a11, a12, a22))
+            b00, b01, b02, b10, b11, b12, b20, b21, b22 = turn_full(
                 c, sn, (b00, b01, b02, b10, b11, b12, b20, b21, b22)
             )
-            d00, d01, d02, d11, d12, d22 = _turn_symmetric(c, sn, (d00, d01, d02, d11, d12, d22))
+            d00, d01, d02, d11, d12, d22 = turn_symmetric(c, sn, (d00, d01, d02, d11, d12, d22))
         else:
-            a00, a01, a02, a11, a12, a22 = _rotate_symmetric(r, (a00, a01, a02, a11, a12, a22))
-            b00, b01, b02, b10, b11, b12, b20, b21, b22 = _rotate_full(
+            a00, a01, a02, a11, a12, a22 = rotate_symmetric(r, (a00, a01, a02, a11, a12, a22))
+            b00, b01, b02, b10, b11, b12, b20, b21, b22 = rotate_full(
                 r, (b00, b01, b02, b10, b11, b12, b20, b21, b22)
             )
-            d00, d01, d02, d11, d12, d22 = _rotate_symmetric(r, (d00, d01, d02, d11, d12, d22))
+            d00, d01, d02, d11, d12, d22 = rotate_symmetric(r, (d00, d01, d02, d11, d12, d22))
         w00, w01, w02 = a01 * t2 - a02 * t1, a02 * t0 - a00 * t2, a00 * t1 - a01 * t0  # W = 11 P
         w10, w11, w12 = a11 * t2 - a12 * t1, a12 * t0 - a01 * t2, a01 * t1 - a11 * t0
         w20, w21, w22 = a12 * t2 - a22 * t1, a22 * t0 - a02 * t2, a02 * t1 - a12 * t0
