@@ -82,10 +82,11 @@ def test_at_1_khz_a_candidate_amplifies_rounding_and_at_2_khz_it_does_not() -> N
     assert max(dq for dq, _ in printed) < 1e-10  # experiments.md: at most 6e-12 rad
     a, b = tool.drift(tool.FIRST_CANDIDATE, 1e-3)
     coarse = tool.window_drift(a, b)
-    assert coarse[0][0] < 1e-8  # experiments.md: 1e-10 rad in the first half second...
-    assert coarse[-1][0] > 1e-8  # ...and 1e-6 rad in the last second
-    assert coarse[-1][1] > 1e-6  # experiments.md: 3e-4 on the estimate
-    assert abs(a.metrics.param_error - b.metrics.param_error) > 1e-4 * b.metrics.param_error
+    assert coarse[0][0] < 1e-8  # experiments.md: 1e-9 rad in the first half second...
+    assert coarse[-1][0] > 1e-8  # ...and 1e-7 rad in the last second
+    assert coarse[-1][1] > 1e-6  # experiments.md: 4e-5 on the estimate
+    # experiments.md: the costs differ in the fifth digit (0.20528 and 0.20527)
+    assert abs(a.metrics.param_error - b.metrics.param_error) > 1e-5 * b.metrics.param_error
     a, b = tool.drift(tool.FIRST_CANDIDATE, 5e-4)
     fine = tool.window_drift(a, b)
     assert max(dq for dq, _ in fine) < 1e-12  # experiments.md: 2e-16 rad
