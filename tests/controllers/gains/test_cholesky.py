@@ -90,4 +90,5 @@ def test_residual_and_midpoint_averages() -> None:
     np.testing.assert_array_equal(y_kept, y1)
     np.testing.assert_array_equal(b_kept, b1)
     W_same, _, _ = sample_views(midpoint[1], 3, 5)
-    assert np.shares_memory(W_same, midpoint[1]) and np.array_equal(W_same, W_mid)
+    assert np.shares_memory(W_same, midpoint[1])
+    np.testing.assert_array_equal(W_same, W_mid)
