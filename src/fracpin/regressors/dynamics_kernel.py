@@ -13,6 +13,7 @@ import pinocchio as pin
 
 from ..errors import ParameterError
 from ..types import FloatArray
+from .joint_terms import sign_of
 from .momentum_kernel import (
     _AXIS,
     _IQ,
@@ -242,10 +243,7 @@ def _aba(table, q, v, tau, work, out):  # type: ignore[no-untyped-def]
         u = tau[iv]
         if table[nb, _FRICTION] != 0.0:
             qd = v[iv]
-            if table[nb, _EXACT_SIGN] != 0.0:
-                sgn = 1.0 if qd > 0.0 else (-1.0 if qd < 0.0 else (0.0 if qd == 0.0 else qd))
-            else:
-                sgn = math.tanh(qd * table[nb, _INV_EPS])
+            sgn = sign_of(qd, table[nb, _INV_EPS], table[nb, _EXACT_SIGN] != 0.0)
             u = u - ((table[i, _VISCOUS] * qd + table[i, _COULOMB] * sgn) + 0.0)
         u -= bias
         work[i, _U], work[i, _U + 1], work[i, _U + 2] = u0, u1, u2

@@ -129,7 +129,6 @@ def least_squares_step(
         W_mid, y_mid, Yts_mid = average_with_previous(midpoint, W, y, Yts)
         return _solve(record, W_mid, y_mid, Yts_mid, theta, theta_out)
     return _solve(record, W, y, Yts, theta, theta_out)
-    return _solve(record, W, y, Yts, theta, theta_out)
 
 
 class LeastSquaresGain(GainLaw):
